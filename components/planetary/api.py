@@ -15,6 +15,12 @@ made). :class:`PlanetaryModel` holds the spec, the built stage and the assembled
 Parameter values (``values={"operating.carrier_speed": -1.0}``) change a built model without rebuilding;
 configuration overrides (``{"ring.cutoff": 3000.0}``, ``{"stage.planets": 4}``) change what is built.
 
+Build once, reuse: the built stage and its assembled model are kept in the on-disk model cache
+(:mod:`gearsym.model_cache`, folder ``$GEARSYM_CACHE/models``) under a hash of the configuration (the typed
+spec as its canonical configuration table, :func:`model_cache_key`) and of the code version, so that a
+second process or a sweep worker loads the model instead of building it; :attr:`PlanetaryModel.provenance`
+says which happened. ``load(..., cache=False)`` or ``GEARSYM_MODEL_CACHE=off`` builds without the cache.
+
 The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS` (``"time"``: the
 periodic solution of the time-domain dynamics by the one-period monodromy, :meth:`gearsym.simulation.Simulator.periodic`);
 a method is a function ``(model, values, *, periods, outputs_per_period, **options) -> (StageResponse, settings)``,
@@ -43,6 +49,7 @@ from components.planetary.spec import LumpedRingSpec, StageSpec
 from components.planetary.config import load_stage
 from components.planetary.stage import PlanetaryStage, build_stage
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
+from gearsym.model_cache import load_or_build
 from gearsym.simulation import Simulator
 
 #: The configuration used when none is named (``gearsym run``, ``gearsym modes`` …).
@@ -112,13 +119,24 @@ def build(spec: StageSpec) -> tuple[PlanetaryStage, Model]:
     return stage, stage.system.assemble()
 
 
+#: File-name prefix of the planetary models' entries in the model cache.
+CACHE_ENTRY_NAME = "planetary"
+
+
+def model_cache_key(spec: StageSpec) -> dict[str, Any]:
+    """What identifies the model of ``spec`` in the model cache besides the code version: the spec as its
+    configuration table (:meth:`gearsym.spec.Spec.to_mapping`; equal specs give equal tables, whatever file or
+    overrides they came from). :func:`gearsym.model_cache.entry_key` canonicalises and hashes it."""
+    return {"model": "components.planetary stage", "configuration": spec.to_mapping()}
+
+
 def load(source: str | Path | StageSpec = DEFAULT_CONFIGURATION, overrides: Mapping[str, Any] | None = None, *,
-         ring: str | None = None) -> PlanetaryModel:
+         ring: str | None = None, cache: bool = True) -> PlanetaryModel:
     """The model of a stage: ``source`` a built-in name ("five_mw", "lin_parker_1999"), a TOML path or a
     :class:`StageSpec`; ``overrides`` configuration keys (``{"ring.cutoff": 3000.0}``); ``ring`` "rigid" or
-    "flexible" (module docstring)."""
+    "flexible"; ``cache`` False builds without the model cache (module docstring)."""
     spec, origin = read_spec(source, overrides, ring=ring)
-    return PlanetaryModel(spec, origin)
+    return PlanetaryModel(spec, origin, cache=cache)
 
 
 # ------------------------------------------------------------------------------ the model
@@ -144,14 +162,26 @@ class SteadyStateMethod(Protocol):
 
 
 class PlanetaryModel:
-    """A built planetary stage: its spec, the stage's components and the assembled model (module docstring)."""
+    """A built planetary stage: its spec, the stage's components and the assembled model (module docstring).
 
-    def __init__(self, spec: StageSpec, source: str = "python") -> None:
+    ``cache``: take the stage and model from the model cache, building and saving them on a miss (True), or
+    build them here (False). :attr:`provenance` says which happened.
+    """
+
+    def __init__(self, spec: StageSpec, source: str = "python", *, cache: bool = True) -> None:
         start = time.perf_counter()
         self.spec = spec
         self.source = source
-        self.stage, self.model = build(spec)
+        if cache:
+            obtained = load_or_build(model_cache_key(spec), functools.partial(build, spec), name=CACHE_ENTRY_NAME)
+            (self.stage, self.model), loaded, entry = obtained.value, obtained.loaded, obtained.path
+        else:
+            (self.stage, self.model), loaded, entry = build(spec), False, None
         self.build_seconds = time.perf_counter() - start
+        self.provenance: dict[str, Any] = {"loaded_from_cache": loaded, "cache_entry": None if entry is None else str(entry),
+                                           "seconds": self.build_seconds}
+        """How the model was obtained: ``loaded_from_cache`` (False: built in this process), the cache entry
+        (None: the cache was off) and the wall time [s] of building or loading."""
         self._simulators: dict[str, Simulator] = {}
 
     def __repr__(self) -> str:

@@ -497,7 +497,7 @@ def _benchmark(spec: StageSpec, source: str, duration: float, repeats: int, tole
                starts: Sequence[str]) -> dict:
     load_at_start = machine_info()["load_average_1_5_15min"]
     say(f"building {Path(source).stem} ({getattr(spec.ring, 'model', 'rigid')} ring)")
-    planetary = PlanetaryModel(spec, source)
+    planetary = PlanetaryModel(spec, source, cache=False)  # the build is what is timed
     stage, model, build_s = planetary.stage, planetary.model, planetary.build_seconds
     period = 1.0 / planetary.mesh_frequency()
     interval = period / OUTPUTS_PER_PERIOD

@@ -3,15 +3,16 @@
 In one process, for a configuration (default: the flexible 5-MW stage), each of ``repeats`` rounds times
 
 * the **build**: configuration → stage → assembled :class:`gearsym.Model`
-  (:func:`components.planetary.build`), the work every process does without the cache, and
-* the **load** of the same stage and model from the model cache (:func:`gearsym.model_cache.load_or_build`,
-  an entry present), the work a second process or a sweep worker does with it,
+  (``components.planetary.load(..., cache=False)``), the work every process does without the cache, and
+* the **load** of the same stage and model from the model cache (``components.planetary.load(...)`` with its
+  entry present, its provenance checked), the work a second process or a sweep worker does with it,
 
 one after the other, so that each round's ratio build/load compares runs under the same machine load; the
 speed-up reported is the median of those paired ratios (the ratio of the medians is given too). The
 process's CPU time of each is reported besides the wall time (on a shared machine it is the steadier figure). The entry is
-written once, before the rounds, into a fresh cache folder; that first save (serialising the graph, writing
-and renaming the file) is timed apart. Reported as well: the entry's size, the model's size, the machine.
+written once, before the rounds, into a fresh cache folder (``$GEARSYM_CACHE`` pointed at a temporary folder
+while the benchmark runs); that first call (build, serialise, write and rename the file) is timed apart.
+Reported as well: the entry's size, the model's size, the machine.
 
 ``python -m studies.model_cache_bench [--config five_mw] [--ring flexible|rigid] [--repeats 3] [--json]``
 """
@@ -20,17 +21,36 @@ from __future__ import annotations
 
 import gc
 import json
+import os
 import statistics
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from components.planetary import build as build_stage_model
+from components.planetary import PlanetaryModel
 from components.planetary.api import read_spec
-from gearsym.model_cache import load_or_build
+from gearsym.model_cache import SWITCH
 from studies.bench import machine_info
+
+
+@contextmanager
+def _fresh_cache_root() -> Iterator[Path]:
+    """``$GEARSYM_CACHE`` set to a new temporary folder (and the model cache on) while the block runs."""
+    saved = {name: os.environ.get(name) for name in ("GEARSYM_CACHE", SWITCH)}
+    with tempfile.TemporaryDirectory(prefix="gearsym-model-cache-bench-") as folder:
+        os.environ["GEARSYM_CACHE"] = folder
+        os.environ.pop(SWITCH, None)
+        try:
+            yield Path(folder)
+        finally:
+            for name, value in saved.items():
+                if value is None:
+                    os.environ.pop(name, None)
+                else:
+                    os.environ[name] = value
 
 
 def run_model_cache_bench(config: str = "five_mw", ring: str | None = "flexible", repeats: int = 3) -> dict[str, Any]:
@@ -38,34 +58,31 @@ def run_model_cache_bench(config: str = "five_mw", ring: str | None = "flexible"
     their paired ratio, the entry size."""
     if repeats < 1:
         raise ValueError(f"repeats must be ≥ 1, got {repeats}")
-    spec, _ = read_spec(config, ring=ring)
-    key: Mapping[str, object] = {"configuration": spec.to_mapping()}
-
-    def build():
-        return build_stage_model(spec)
-
-    with tempfile.TemporaryDirectory(prefix="gearsym-model-cache-bench-") as folder:
+    spec, source = read_spec(config, ring=ring)
+    with _fresh_cache_root():
         start = time.perf_counter()
-        first = load_or_build(key, build, folder=Path(folder))
+        first = PlanetaryModel(spec, source)
         first_call = time.perf_counter() - start
-        size = first.path.stat().st_size
-        coordinates = first.value[1].size
+        if first.provenance["loaded_from_cache"]:
+            raise RuntimeError("the first call loaded from a fresh cache folder")
+        size = Path(first.provenance["cache_entry"]).stat().st_size
+        coordinates = first.model.size
         del first
         builds, loads, build_cpu, load_cpu = [], [], [], []
         for _ in range(repeats):
             gc.collect()
             start, cpu = time.perf_counter(), time.process_time()
-            built = build()
+            built = PlanetaryModel(spec, source, cache=False)
             builds.append(time.perf_counter() - start)
             build_cpu.append(time.process_time() - cpu)
             del built
             gc.collect()
             start, cpu = time.perf_counter(), time.process_time()
-            loaded = load_or_build(key, build, folder=Path(folder))
+            loaded = PlanetaryModel(spec, source)
             loads.append(time.perf_counter() - start)
             load_cpu.append(time.process_time() - cpu)
-            if not loaded.loaded:
-                raise RuntimeError(f"the model cache built instead of loading: the entry {loaded.path} was not reused")
+            if not loaded.provenance["loaded_from_cache"]:
+                raise RuntimeError(f"the model cache built instead of loading: {loaded.provenance['cache_entry']} was not reused")
             del loaded
     ratios = [b / l for b, l in zip(builds, loads)]
     return {

@@ -8,8 +8,8 @@ atomically: the library is compiled into a temporary file in the cache folder an
 an interrupted compile leaves no broken entry; an exclusive file lock makes two processes compiling the same Function at
 once compile it once, the second waiting and then loading the first one's result.
 
-Flags are portable by default (``-O3 -fPIC``; -O3 code ran 1.7× faster than -O2 on the 5-MW step; never ``-march=native`` unless asked, since such a
-library belongs to one machine — reference/CASADI-NOTES.md). The cache folder is
+Flags are portable by default (``-O3 -fPIC``; -O3 code ran 1.08–1.15× faster than -O2 and 1.7–2.0× faster than
+-O1 on the 5-MW step; never ``-march=native`` unless asked, since such a library belongs to one machine — docs/casadi-notes.md, §Code generation). The cache folder is
 ``$GEARSYM_CACHE`` or ``~/.cache/gearsym``.
 """
 

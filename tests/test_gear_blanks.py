@@ -2,7 +2,7 @@
 
 Sources: the moments of inertia of a homogeneous hollow cylinder (e.g. Gere & Goodno, *Mechanics of
 Materials*, App. E), checked against hand-computed values and against direct quadrature of
-∫ρ r² dV and ∫ρ (y² + z²) dV; steel ρ = 7850 kg/m³ (DESIGN.md); the stage's gears (seed Table 1).
+∫ρ r² dV and ∫ρ (y² + z²) dV; steel ρ = 7850 kg/m³ (docs/paper-gaps.md, §3); the stage's gears (seed Table 1).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ over the base pitch.
 Checks: (1) the mean number of pairs in contact over a mesh cycle is ε_α (its definition); (2) the
 ring-to-sun phase γ_rs of components.gears.phasing for both drive sides and senses of rotation,
 unshifted and with profile shifts; (3) the planet-to-planet phases γ_sn, γ_rn (Parker & Lin 2004,
-reference/VALIDATION.md §6.1) from the sun's and ring's own teeth.
+docs/validation.md, §7) from the sun's and ring's own teeth.
 """
 
 from __future__ import annotations
@@ -164,7 +164,7 @@ def test_ring_to_sun_phase_by_flank_construction(shifts, drive_side, sun_rotatio
 
 
 def test_ring_to_sun_phase_values_of_the_stage():
-    """The stage's γ_rs (this project's derivation, VALIDATION.md §6.1 lead): 0.0047 for s σ_p = +1
+    """The stage's γ_rs (this project's derivation, docs/derivations.md, §Mesh phases): 0.0047 for s σ_p = +1
     (e.g. s = +1 with the carrier turning clockwise), 0.1377 for s σ_p = −1."""
     *_, sp, rp = stage()
     assert ring_to_sun_phase(sp, rp, drive_side=1, sun_rotation=-1) == pytest.approx(0.004662, abs=1e-6)

@@ -1,6 +1,6 @@
 """Gear and gear-pair geometry (components.gears.geometry).
 
-Sources: reference/VALIDATION.md §6.2 (the project's stage, seed Table 1: z_r 91, z_s 29, z_p 31,
+Sources: docs/validation.md, §6 (the project's stage, seed Table 1: z_r 91, z_s 29, z_p 31,
 m_n 23 mm, β 5°, α_n 25°, b 505 mm; ISO 21771 contact ratios); the worked example "Profile Shifted
 External Spur Gears" of bolsover.com (module 3, 20°, z 12/24, x 0.6/0.36, a_w 56.5 mm, contact ratio
 1.202); an ISO 21771:2007 worked example ("Gear Generating Profile Shift Calculations", scribd
@@ -31,7 +31,7 @@ def stage() -> tuple[Gear, Gear, Gear, GearPair, GearPair]:
 
 
 def test_validation_6_2_intermediate_values():
-    """VALIDATION.md §6.2: α_t 25.084°, m_t 23.088 mm, β_b 4.53°, d 669.55/715.72/2101.0 mm,
+    """docs/validation.md, §6: α_t 25.084°, m_t 23.088 mm, β_b 4.53°, d 669.55/715.72/2101.0 mm,
     base radii 303.20/324.11/951.42 mm, a = 692.64 mm (to the printed digits)."""
     sun, planet, ring, sp, rp = stage()
     assert math.degrees(sp.transverse_pressure_angle) == pytest.approx(25.084, abs=5e-4)
@@ -50,7 +50,7 @@ def test_validation_6_2_intermediate_values():
 
 
 def test_validation_6_2_contact_ratios():
-    """VALIDATION.md §6.2 / issue 5: ε_α 1.466 (sun–planet), 1.608 (ring–planet), ε_β 0.609 (b 505 mm),
+    """docs/validation.md, §6: ε_α 1.466 (sun–planet), 1.608 (ring–planet), ε_β 0.609 (b 505 mm),
     ε_γ 2.08 / 2.22 — all within 0.005, and the printed roundings reproduced."""
     _, _, _, sp, rp = stage()
     assert sp.transverse_contact_ratio == pytest.approx(1.466, abs=5e-4)

@@ -1,7 +1,7 @@
 """Lines of action, contact normals and contact points (components.gears.line_of_action).
 
 Sources: Lin & Parker (1999), appendix — the directions d_sp = (−sin(ψ−α), cos(ψ−α)),
-d_rp = (−sin(ψ+α), cos(ψ+α)) and the deflections δ_sn, δ_rn (reference/VALIDATION.md §1.4, the form
+d_rp = (−sin(ψ+α), cos(ψ+α)) and the deflections δ_sn, δ_rn (docs/validation.md, §1, the form
 that reproduces LP99's Table); seed paper eq. (8) (helical normal with components sin α_n,
 cos α_n cos β, cos α_n sin β); the involute helicoid (ISO 21771: base helix angle β_b) for the
 helical tilt, checked against an explicitly built tooth surface.

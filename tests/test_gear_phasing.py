@@ -1,8 +1,8 @@
 """Planet spacing, assembly condition, mesh phases and mode-excitation rules (components.gears.phasing).
 
-Sources: reference/VALIDATION.md §6.1 (Parker & Lin 2004 phasing formulas; the stage's phases
+Sources: docs/validation.md, §7 (Parker & Lin 2004 phasing formulas; the stage's phases
 0, 0.8, 0.6, 0.4, 0.2; mode-excitation rules after Parker 2000 and Ambarisha & Parker 2006: for
-z_s 29, N 5, l = 1, 4 translational, 2, 3 planet, 5 rotational); issue 5 ("Must show"). The
+z_s 29, N 5, l = 1, 4 translational, 2, 3 planet, 5 rotational). The
 flank-level check of the same phases is in test_gear_flank_construction.py.
 """
 
@@ -47,7 +47,7 @@ def test_planet_angles():
 
 
 def test_stage_phases_parker_lin():
-    """Issue 5 / VALIDATION §6.1: the stage's sun–planet and ring–planet phases are 0, 0.8, 0.6, 0.4, 0.2
+    """docs/validation.md, §7: the stage's sun–planet and ring–planet phases are 0, 0.8, 0.6, 0.4, 0.2
     for σ = −1 (Parker & Lin's formulas; the sense the LP99 drive side s = +1 implies for a carrier-driven
     stage), relative to each mesh type's planet 1; the mirror sense gives 0.2, 0.4, 0.6, 0.8."""
     sp, rp = stage()
@@ -89,7 +89,7 @@ def test_phases_in_unit_interval_and_exact_zero():
 @pytest.mark.parametrize("harmonic, kind", [(1, "translational"), (2, "planet"), (3, "planet"), (4, "translational"),
                                             (5, "rotational"), (6, "translational"), (10, "rotational")])
 def test_excited_mode_type_stage(harmonic, kind):
-    """VALIDATION §6.1: z_s 29, N 5: l = 1, 4 translational; 2, 3 planet; 5 rotational (period 5 in l)."""
+    """docs/validation.md, §7: z_s 29, N 5: l = 1, 4 translational; 2, 3 planet; 5 rotational (period 5 in l)."""
     assert excited_mode_type(harmonic, 29, 5) == kind
 
 

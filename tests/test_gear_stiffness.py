@@ -1,8 +1,8 @@
 """Time-varying mesh stiffness, shared mesh harmonics and transmission error
 (components.gears.stiffness, .harmonics, .transmission_error).
 
-Sources: reference/VALIDATION.md §6.2 (ε_α 1.466/1.608, ε_β 0.609, ε_γ 2.08/2.22: "expect the
-rectangular-wave TVMS to alternate 2 ↔ 3 tooth pairs"), §8 (e(t) = E sin(2π f_m t + 2πγ) + e₀);
+Sources: docs/validation.md, §6 (ε_α 1.466/1.608, ε_β 0.609, ε_γ 2.08/2.22: the rectangular
+wave alternates 2 ↔ 3 tooth pairs); docs/paper-gaps.md, §2 (e(t) = E sin(2π f_m t + 2πγ) + e₀);
 seed Table 1 (k̄_sp 8.65e9, k̄_rp 10.9e9 N/m, E 0.022 mm); Fourier-series facts: Parseval's identity
 and the decay of coefficients of a function with jumps (1/h) or kinks (1/h²); the contact-line length
 of a helical mesh in the plane of action (e.g. Velex & Maatar 1996), integrated here by brute force.
@@ -28,9 +28,9 @@ from components.gears import (
 )
 from gearsym import TIME, ModelError, ca
 
-# the stage (VALIDATION §6.2, recomputed by components.gears.geometry; see test_gear_geometry.py)
+# the stage (docs/validation.md, §6, recomputed by components.gears.geometry; see test_gear_geometry.py)
 EPS_SP, EPS_RP, EPS_B = 1.4660103828945745, 1.608371956064994, 0.6091295630394242
-F_MESH = 91 * 11.34 / 60  # 17.199 Hz (VALIDATION §6.5)
+F_MESH = 91 * 11.34 / 60  # 17.199 Hz (docs/paper-gaps.md, §2)
 
 K = ca.SX.sym("k_mean")
 F = ca.SX.sym("f_mesh")
@@ -195,7 +195,7 @@ def test_recurrence_harmonics_are_accurate():
 
 
 def test_transmission_error_form_mean_and_phase():
-    """e(t) = E sin(2π f_m t + 2πγ) + e₀ (VALIDATION §8): the formula, mean e₀ over a period, the shared-
+    """e(t) = E sin(2π f_m t + 2πγ) + e₀ (docs/paper-gaps.md, §2): the formula, mean e₀ over a period, the shared-
     harmonics form equal to the direct one, and e(t; γ) = e(t + γ T_m; 0)."""
     amplitude, offset = 2.2e-5, 3e-6
     e = transmission_error(amplitude, F, G, offset)

@@ -1,11 +1,11 @@
 """The 5-MW ring at the defaults builds and assembles through the kernel; both matrix paths agree.
 
-Source: RING-NOTES.md ("How to build it": the pre-integrated, parameter-affine build); the kernel's
+Source: docs/ring-notes.md, §Pre-integrated parts (the parameter-affine build); the kernel's
 quadratic-form path (tests/test_ring_quadratic_form.py checks it against CasADi's hessian). Here the
 assembled K̄(p), M(p) of the default 5-MW ring (G = Q = 4, n ≤ 40: 15552 unknowns) evaluated at a
 parameter point away from the defaults equal the ring's own numeric block matrices, and are
 block-diagonal in the waves. Build time is measured by studies/ring_convergence.py (benchmark_build),
-not asserted here (DESIGN.md: performance by benchmarks, not timed tests).
+not asserted here (performance is measured by benchmarks, not by timed tests).
 """
 
 from __future__ import annotations

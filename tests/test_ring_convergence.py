@@ -3,8 +3,8 @@
 Source: the study's own reference resolution (G = Q = 8, n_max = 80). The bases are nested in G, Q and
 n_max, so a Ritz model converges monotonically: frequencies from above (Rayleigh–Ritz bound) and the
 compliance Fᵀq from below — here Fᵀq = 5F × the contact-line deflection, by the loads' symmetry (a
-pointwise value such as the rim deflection has no such bound); RING-NOTES.md on the
-contact-line deflection (local, logarithmically singular part). The issue's criterion: the first 20
+pointwise value such as the rim deflection has no such bound); docs/ring-notes.md, §Point loads, on the
+contact-line deflection (local, logarithmically singular part). The criterion: the first 20
 frequencies and the rim deflection under five equal radial pitch-line loads converged to 0.5 % at the
 defaults. The fast test runs a small grid; the slow one the full grid.
 """

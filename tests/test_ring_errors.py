@@ -1,7 +1,7 @@
 """Bad input to the ring components raises ModelError naming the quantity and the rule.
 
-Source: DESIGN.md ("Conventions"); gearsym/errors.py (every error names the object and the rule). The
-issue's list: R1 ≤ R0, non-positive width, negative G, Q, n_max or stiffness, a point outside the ring
+Source: gearsym/config.py and gearsym/errors.py (every error names the object and the rule). The
+the list of rules: R1 ≤ R0, non-positive width, negative G, Q, n_max or stiffness, a point outside the ring
 (tests/test_ring_ports.py), a cutoff below the first mode (tests/test_ring_reduction.py).
 """
 

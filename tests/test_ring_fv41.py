@@ -2,7 +2,7 @@
 
 Source: Abbassian, Dawswell & Knowles, *NAFEMS Free Vibration Benchmarks*, Vol. 3 (1987), test FV41:
 inner radius 1.8 m, outer 2.2 m, length 10 m, free–free, E = 200 GPa, ν = 0.3, ρ = 8000 kg/m³
-(VALIDATION.md §3.2). Reference frequencies: the converged values of RING-NOTES.md (243.496, 377.385,
+(docs/validation.md, §4.1). Reference frequencies: the converged Ritz values recorded there (243.496, 377.385,
 394.212, 397.836, 405.322 Hz, within 0.03 % of the NAFEMS targets ≈ 243.53, 377.41, 394.11, 397.72,
 405.28 Hz). These are the modes with radial and axial motion — the n = 0 cos family. The n = 0 sin
 family is pure torsion, which the axisymmetric benchmark does not contain; its exact free–free

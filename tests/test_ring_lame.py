@@ -8,7 +8,7 @@ u_r(r) = [(1 − ν)A r + (1 + ν)C/r]/E. At the bore σ_r = −p, σ_θ = A + C
 The load is the pressure's work on the bore (a SurfaceTraction, t_r = +p over x = 0…B, θ = 0…2π)
 as the generalized force; the axial rigid translation it does not excite is removed by a least-squares
 solve. Cylinder: R0 = 1 m, R1 = 1.5 m, B = 0.5 m, E = 200 GPa, ν = 0.3, p = 100 MPa; G = 2, Q = 4, n = 0.
-The issue asks for 1 %; the test holds 1e-4 on u_r and 1e-3 on σ_v (a boundary value of a derivative,
+The required accuracy is 1 %; the test holds 1e-4 on u_r and 1e-3 on σ_v (a boundary value of a derivative,
 the slowest to converge).
 """
 

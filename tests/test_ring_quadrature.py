@@ -1,8 +1,8 @@
 """The quadrature rule of the ring's energy integrals is sufficient: two more points change nothing.
 
 Rule (components/ring/energy.py): Gauss–Legendre with 2(G + 4) + 8 points in ζ = x/B and 2(Q + 4) + 8
-in t = r̄/h, one rule for every integral in each direction. RING-NOTES.md measured ~1e-6 relative error
-at 2G + 6 / 2Q + 6 points and ~1e-10 two points beyond. Check (the issue's): at the 5-MW defaults, two
+in t = r̄/h, one rule for every integral in each direction. Measured (docs/ring-notes.md, §Quadrature, G = Q = 4): 5.6e-8 at 14
+points, 1.2e-10 at 16, rounding level from 18. Check: at the 5-MW defaults, two
 more points in both directions change every natural frequency of every wave block by < 1e-8. The rule
 depends on G and Q only (defaults 4, 4); n_max is 20 here to keep the test short — every block uses the
 same integrals, n enters only as exact factors.

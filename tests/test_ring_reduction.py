@@ -1,7 +1,7 @@
 """The reduced ring against the full one: frequencies below the cutoff and the static rim deflection.
 
 Source of the method: modal truncation with static correction ("modal truncation augmentation"),
-Craig & Kurdila, *Fundamentals of Structural Dynamics* (2006), §14.6; RING-NOTES.md (fixed numeric
+Craig & Kurdila, *Fundamentals of Structural Dynamics* (2006), §14.6; docs/ring-notes.md, §Reduced ring (fixed numeric
 basis, symbolic ΦᵀK(p)Φ). Facts checked: at the basis' parameter values the kept frequencies are the
 full ring's and the static response to the correction load patterns is exact (the basis spans K⁻¹F);
 a basis computed at one point is first-order only (at γ = 1.105 already ~0.5 % off: the Ritz unknowns are

@@ -1,8 +1,7 @@
 """A free flexible ring has exactly six rigid-body modes, in the right wave blocks; its mass matrix is well conditioned.
 
-Source: rigid-body kinematics of a free body (six zero-frequency modes); RING-NOTES.md ("Basis and
-conditioning": the printed basis misses the linear functions that rotation and tilt need, giving three
-spurious 1–5 Hz modes; the linear term with a constant orthonormalisation makes them exact, cond(M) ≈ 1).
+Source: rigid-body kinematics of a free body (six zero-frequency modes); docs/ring-notes.md, §Basis (the printed
+basis misses the linear functions that rotation and tilt need, giving three spurious modes at 1.1–1.9 Hz; the linear term with a constant orthonormalisation makes them exact, cond(M) ≈ 1).
 Where the modes live: n = 0 cos — axial translation; n = 0 sin — rotation about the axis; n = 1, both
 families — the two transverse translations and the two tilts.
 """

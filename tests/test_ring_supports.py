@@ -1,7 +1,7 @@
 """The end springs: distributed densities against the total support stiffnesses of seed Table 4; the rigid ring.
 
 Source: seed paper eq. (4) (springs at x = 0 and x = B) and Table 4 (total transverse / axial support
-stiffness); RING-NOTES.md: with equal densities k on both faces a rigid translation δ stores
+stiffness); docs/derivations.md, §End springs: with equal densities k on both faces a rigid translation δ stores
 ½δ² · 2kA, A = π(R1² − R0²), so K_t = 2 k_t A and K_a = 2 k_x A. Integrating the same springs over a
 rigid rotation gives κ_z = K_t(R0² + R1²)/2 about the axis and κ_x = κ_y = K_a(R0² + R1²)/4 + K_t B²/4
 about a diameter through the centre. Mass and inertia of the annulus: m = ρπ(R1² − R0²)B,

@@ -1,6 +1,6 @@
 """Thin-ring limit: in-plane and out-of-plane n = 2, 3, 4 frequencies of a free narrow ring against Hoppe/Blevins.
 
-Source: Blevins, *Formulas for Dynamics, Acoustics and Vibration* (2016), Table 4.16 (VALIDATION.md §4):
+Source: Blevins, *Formulas for Dynamics, Acoustics and Vibration* (2016), Table 4.16 (docs/validation.md, §4.2):
 in-plane (Hoppe 1871, inextensional) f_n = n(n² − 1)/(2πR²√(n² + 1)) · √(EI_z/m);
 out-of-plane (bending–torsion) f_n = n(n² − 1)/(2πR²) · √(EI_x/(m(n² + EI_x/GJ))), m = ρA, shear
 flexibility and rotary inertia neglected.
@@ -8,7 +8,7 @@ flexibility and rotary inertia neglected.
 Geometry: centroid radius R = 1 m, square section h = B = 20 mm (R0 = 0.99 m, R1 = 1.01 m, R/h = 50),
 steel E = 200 GPa, ν = 0.3, ρ = 8000 kg/m³, free (zero springs). I_z = B h³/12 (in-plane bending),
 I_x = h B³/12 (out-of-plane), J of the square from the series of Timoshenko & Goodier (§109).
-The issue asks for 2 %; the 3-D model differs from the beam formulas by shear deformation and rotary
+The required accuracy is 2 %; the 3-D model differs from the beam formulas by shear deformation and rotary
 inertia, of order (h/R)² n² ≈ 1e-3 here, so the test holds 0.5 %.
 """
 

@@ -1,6 +1,6 @@
 """Bending of a simply supported hollow shaft: Timoshenko closed form, Euler–Bernoulli and Rayleigh limits.
 
-Closed form (reference/VALIDATION.md §5.3; Timoshenko 1921, e.g. Han, Benaroya & Wei 1999, J. Sound
+Closed form (docs/validation.md, §5.3; Timoshenko 1921, e.g. Han, Benaroya & Wei 1999, J. Sound
 Vib. 225:935–988): for w = W sin βz, β = nπ/L, the bending frequency is the lower root of
 
     (ρ²I/κG) ω⁴ − [ρA + ρIβ²(1 + E/κG)] ω² + EIβ⁴ = 0.
@@ -117,7 +117,7 @@ def test_simply_supported_slender_timoshenko_beam_10_elements(plane, rule, mass)
 @pytest.mark.parametrize("rule", ["hutchinson", "cowper"])
 def test_simply_supported_deep_timoshenko_beam_10_elements(plane, rule):
     """Deep hollow shaft (L/D = 4, m = 0.6), blended mass: modes 1–3 within 0.5 % of the closed
-    form with 10 elements (the issue's target; measured −0.0001 %, −0.008 %, −0.073 % Hutchinson), below it,
+    form with 10 elements (the required accuracy; measured −0.0001 %, −0.008 %, −0.073 % Hutchinson), below it,
     and the sine modes; the errors are < 1/500 of the shear effect (EB 12–78 % above)."""
     exact = closed_form(DEEP, rule=rule)
     f10, shapes, z = simply_supported(DEEP, 10, plane, rule)

@@ -1,7 +1,7 @@
 """The Timoshenko shaft element: kernel-derived matrices against closed forms, kinematics, damping.
 
 The kernel differentiates the element's energies (Lagrange, CasADi Hessians); these tests compare the
-result with the closed-form matrices — mass="consistent": reference/VALIDATION.md §5.1; mass="blended":
+result with the closed-form matrices — mass="consistent": docs/validation.md, §5.1; mass="blended":
 (1 − α) M_consistent + α M_nodal, components/shaft/timoshenko.py — and with rigid-body
 mechanics.
 """
@@ -39,7 +39,7 @@ def _symmetric(upper):
 
 
 def friedman_kosmatka(length, outer, inner, kappa, rotary=True, parts=False):
-    """Closed-form stiffness and consistent mass (translational + rotary), VALIDATION.md §5.1.
+    """Closed-form stiffness and consistent mass (translational + rotary), docs/validation.md, §5.1.
 
     ``parts``: return (K, translational mass, rotary mass, Φ) instead of (K, mass, Φ).
     """
@@ -94,7 +94,7 @@ def _relative(a, b):
 )
 def test_kernel_element_matrices_equal_friedman_kosmatka_1993(length, outer, inner, rule):
     """mass="consistent": kernel Hessians of the element energies = Friedman & Kosmatka (1993) closed forms
-    (VALIDATION §5.1).
+    (docs/validation.md, §5.1).
 
     Bending in both planes (the y–z plane with ψ = −θx), bar EA/L, torsion GJ/L and their consistent
     masses ρAL/6·[2 1; 1 2], ρJL/6·[2 1; 1 2]; tolerance 1e-10 relative.
@@ -179,7 +179,7 @@ def test_rotary_blending_weight_is_the_root_of_its_dispersion_condition(phi):
 
 @pytest.mark.parametrize("mass", ["blended", "consistent"])
 def test_rotary_inertia_switch_removes_the_rotary_mass(mass):
-    """rotary_inertia=False leaves exactly the translational mass of the rule (VALIDATION §5.1; blended:
+    """rotary_inertia=False leaves exactly the translational mass of the rule (docs/validation.md, §5.1; blended:
     ½ consistent + ½ nodal)."""
     _, mats = _one_element(0.3, 0.2, 0.1, rotary_inertia=False, mass=mass)
     kappa = section.shear_coefficient("hutchinson", NU, 0.2, 0.1)

@@ -21,7 +21,7 @@ What the tests establish (components/shaft/timoshenko.py states it):
 * consistent mass (the default) gives upper bounds at every element count and end condition, converging at
   the element's rates: fourth order rigid in shear (the Hermite cubic), second where shear dominates;
 * the blended mass's error at an end that translates is the nodal (trapezoidal) rule's Euler–Maclaurin
-  boundary term, δω/ω = −α_t (h²/12) ρA [w w′]₀ᴸ / (ρA ∫w² + ρI ∫ψ²), second order — why the issue's
+  boundary term, δω/ω = −α_t (h²/12) ρA [w w′]₀ᴸ / (ρA ∫w² + ρI ∫ψ²), second order — why the reported
   free–free shaft (OD 0.30, ID 0.10, L 1.5 m) with 10 elements came out 1.2 % low;
 * where each rule is the more accurate, over 1, 2, 3, 5, 10, 20, 40 elements, modes 1–3, solid and hollow,
   slender and deep sections: no rule of the two wins everywhere.
@@ -44,7 +44,7 @@ from gearsym import System, modal_analysis
 
 E, NU, RHO = 206e9, 0.3, 7850.0
 G = E / (2 * (1 + NU))
-#: Shafts (L, D, d) [m]: the issue's free–free shaft, hollow and solid, slender (L/D = 40, 25) and deep (4, 2).
+#: Shafts (L, D, d) [m]: the reported free–free shaft, hollow and solid, slender (L/D = 40, 25) and deep (4, 2).
 SHAFTS = {
     "issue": (1.5, 0.30, 0.10),
     "slender_hollow": (2.0, 0.05, 0.03),
@@ -288,7 +288,7 @@ def boundary_term(shaft, support, mode, elements):
 
 @pytest.mark.parametrize("support", ["free-free", "cantilever"])
 def test_blended_mass_error_at_a_free_end_is_the_nodal_rule_boundary_term(support):
-    """The issue's shaft (OD 0.30, ID 0.10, L 1.5 m): the blended mass's relative error, modes 1–2, equals the
+    """The reported shaft (OD 0.30, ID 0.10, L 1.5 m): the blended mass's relative error, modes 1–2, equals the
     boundary term of the nodal rule (module docstring) within 2 % at 20 elements and 0.2 % at 40; it is second
     order (log2(e_20/e_40) = 2 ± 0.02); at 10 elements free–free it is −1.23 % against +0.15 % consistent. The
     interior weights cancel the rest: consistent mass has the same boundary term nowhere, since it integrates
@@ -306,7 +306,7 @@ def test_blended_mass_error_at_a_free_end_is_the_nodal_rule_boundary_term(suppor
 
 
 def test_the_boundary_term_vanishes_where_the_ends_do_not_translate():
-    """Pinned ends (w = 0): [w w′]₀ᴸ = 0, and the blended mass keeps its fourth order on the issue's shaft
+    """Pinned ends (w = 0): [w w′]₀ᴸ = 0, and the blended mass keeps its fourth order on the reported shaft
     (log2(e_20/e_40) in [3.8, 4.3], modes 1–3)."""
     shaft = SHAFTS["issue"]
     assert abs(boundary_term(shaft, "simply supported", 0, 10)) < 1e-12

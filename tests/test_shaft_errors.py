@@ -33,7 +33,7 @@ def test_bad_geometry_is_rejected_naming_the_argument(segments, message):
 
 
 def test_unknown_shear_rule_is_rejected_naming_the_allowed_rules():
-    """Only the rules of VALIDATION §5.2 (Cowper 1966, Hutchinson 2001) or None (rigid in shear) exist."""
+    """Only the rules of docs/validation.md, §5.2 (Cowper 1966, Hutchinson 2001) or None (rigid in shear) exist."""
     with pytest.raises(ModelError, match=r"shear_coefficient 'timoshenko' is unknown; the allowed rules are \['cowper', 'hutchinson'\]"):
         TimoshenkoShaft("shaft", [ShaftSegment(0.5, 0.2)], STEEL, shear_coefficient="timoshenko")
 

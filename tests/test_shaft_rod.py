@@ -85,7 +85,7 @@ def test_rod_frequencies_equal_the_discrete_dispersion_relation(motion, support,
 
 @pytest.mark.parametrize("motion, support", CASES)
 def test_rod_frequencies_against_exact_formulas_10_elements(motion, support):
-    """Blended mass, 10 elements: modes 1–3 within 0.5 % of the exact formulas (the issue's target),
+    """Blended mass, 10 elements: modes 1–3 within 0.5 % of the exact formulas (the required accuracy),
     below them (the blended mass lags), and each error within 5 % of the predicted −(kh)⁴/480."""
     error = errors(motion, support, 10)
     assert np.all(np.abs(error) < 0.005), error

@@ -1,4 +1,4 @@
-"""Hollow circular section properties and shear coefficients (reference/VALIDATION.md §5.2)."""
+"""Hollow circular section properties and shear coefficients (docs/validation.md, §5.2)."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ def test_area_and_moments_of_a_hollow_circle():
     ],
 )
 def test_shear_coefficient_solid_limit(rule, solid):
-    """d = 0 gives the published solid-circle values (VALIDATION §5.2: Cowper 0.886, Hutchinson 0.925 at ν = 0.3).
+    """d = 0 gives the published solid-circle values (docs/validation.md, §5.2: Cowper 0.886, Hutchinson 0.925 at ν = 0.3).
 
     This catches a dropped (1 + ν) factor in the Hutchinson numerator, which would give 0.712.
     """
@@ -41,7 +41,7 @@ def test_shear_coefficient_solid_limit(rule, solid):
     [("cowper", 0.5, 0.620), ("hutchinson", 0.5, 0.657), ("cowper", 0.8, 0.541), ("hutchinson", 0.8, 0.576)],
 )
 def test_shear_coefficient_hollow_values(rule, ratio, expected):
-    """Hollow circles at ν = 0.3, m = d/D = 0.5 and 0.8: the values of VALIDATION §5.2 (three digits)."""
+    """Hollow circles at ν = 0.3, m = d/D = 0.5 and 0.8: the values of docs/validation.md, §5.2 (three digits)."""
     assert section.shear_coefficient(rule, 0.3, 1.0, ratio) == pytest.approx(expected, abs=5e-4)
 
 
@@ -64,6 +64,6 @@ def test_section_functions_accept_symbolic_diameters():
 
 
 def test_unknown_shear_rule_names_the_rule_and_the_allowed_ones():
-    """An unknown rule is a ModelError naming it and the rules of VALIDATION §5.2."""
+    """An unknown rule is a ModelError naming it and the rules of docs/validation.md, §5.2."""
     with pytest.raises(ModelError, match=r"'timoshenko'.*\['cowper', 'hutchinson'\]"):
         section.shear_coefficient("timoshenko", 0.3, 0.2, 0.1)

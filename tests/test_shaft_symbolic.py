@@ -1,7 +1,7 @@
 """Symbolic geometry: the shaft's diameters stay CasADi parameters through assembly.
 
 A model assembled once with the diameters symbolic, evaluated at two outer diameters, must equal two
-models assembled with those numbers substituted before differentiation (DESIGN.md, "Symbols"); and the
+models assembled with those numbers substituted before differentiation (gearsym/symbols.py: numbers are substituted only when a model is evaluated); and the
 exact derivative dK/dD the symbolic model gives must match central finite differences, as must the
 eigenvalue sensitivity dω²/dD = φᵀ(dK/dD − ω² dM/dD)φ (Fox & Kapoor 1968, mass-normalised φ).
 """

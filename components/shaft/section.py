@@ -15,7 +15,7 @@ Shear coefficient κ of the Timoshenko beam, hollow circle, radius ratio m = d /
       κ = 6 (a² + b²)² (1 + ν)² / [7a⁴ + 34a²b² + 7b⁴ + ν (12a⁴ + 48a²b² + 12b⁴) + ν² (4a⁴ + 16a²b² + 4b⁴)]
 
 Both reduce to their solid-circle values at m = 0 (Cowper 6(1+ν)/(7+6ν), Hutchinson
-6(1+ν)²/(7+12ν+4ν²)); formulas as collected in reference/VALIDATION.md §5.2. Every function takes
+6(1+ν)²/(7+12ν+4ν²)); formulas and their provenance: docs/validation.md, §5.2. Every function takes
 floats or CasADi SX, so diameters and ν can stay symbolic.
 """
 

@@ -35,14 +35,14 @@ H = ρJΩ (θy, −θx, 1) + ρI (θ̇x, θ̇y, 0) (spin along the tilted axis p
 
 Strain energy. The integrands are polynomials in ξ of degree ≤ 6 (≤ 2 for the bar fields);
 Gauss–Legendre quadrature with four (two) points integrates them exactly, so the kernel's Hessian of V
-is the closed-form Friedman–Kosmatka stiffness (reference/VALIDATION.md §5.1) and EA/L, GJ/L.
+is the closed-form Friedman–Kosmatka stiffness (docs/validation.md, §5.1) and EA/L, GJ/L.
 
 Kinetic energy: the ``mass`` option (:data:`MASS_RULES`) chooses the rule that integrates T (and
 T_gyro) of the same interpolated velocity field; the kernel still differentiates the energy.
 
 * ``"consistent"`` (default): T integrated exactly (Gauss–Legendre, 4 points bending, 2 points bar), so
   M = M_c, the consistent mass: Friedman–Kosmatka's translational and rotary matrices
-  (VALIDATION §5.1) and ρAL/6·[2 1; 1 2], ρJL/6·[2 1; 1 2] for the axial and torsional fields.
+  (docs/validation.md, §5.1) and ρAL/6·[2 1; 1 2], ρJL/6·[2 1; 1 2] for the axial and torsional fields.
   It is the default because it is never the unsafe choice: a Rayleigh–Ritz method with the exact energies
   of the element's fields, it bounds every frequency from above and converges at any end condition, on
   graded meshes too, at the element's rates — fourth order rigid in shear (the Hermite cubic), second

@@ -14,8 +14,10 @@ its threads from :func:`reserved_threads`. The caller's own thread counts as one
 from inside another pool's threads gets only what is left of the budget and runs serially in its
 calling thread when nothing is: threads never nest beyond the budget.
 
-BLAS/LAPACK is not governed here: the callers keep it at one thread (threadpoolctl) around their small
-dense algebra, which is faster on a loaded machine and deterministic.
+BLAS/LAPACK has its own threads, outside this budget. Small dense algebra runs faster on one BLAS thread on a
+loaded machine, and a factorisation's last bits depend on OpenBLAS's thread count, so whatever must give the same
+bits in every process (a sweep's points, a reduced basis) runs inside :func:`single_threaded_blas`; a sweep worker
+(:func:`mark_worker_process`) keeps BLAS on one thread for its whole life.
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
-from typing import TypeVar
+from typing import Any, TypeVar
+
+from threadpoolctl import ThreadpoolController
 
 from gearsym.errors import ConfigError
 
@@ -38,6 +42,7 @@ Result = TypeVar("Result")
 _lock = threading.Lock()
 _busy = 1  # threads of this process at work under the policy: the calling (main) thread
 _worker = False
+_worker_blas: Any = None  # the worker's BLAS limit, held for the process's life
 
 
 def cpu_count() -> int:
@@ -69,9 +74,45 @@ def mark_worker_process() -> None:
 
     Meant as the ``initializer`` of a process pool whose processes already use every core.
     """
-    global _worker
+    global _worker, _worker_blas
     _worker = True
     os.environ[THREADS_VARIABLE] = "1"
+    _worker_blas = ThreadpoolController().limit(limits=1, user_api="blas")
+
+
+def run_as_worker(function: Callable[[Item], Result], item: Item) -> Result:
+    """``function(item)`` in a process made a sweep worker first (for executors without a process initializer,
+    such as Dask's: :func:`mark_worker_process` is idempotent)."""
+    if not _worker:
+        mark_worker_process()
+    return function(item)
+
+
+_blas_lock = threading.Lock()
+_blas_users = 0
+_blas_limiter: Any = None
+
+
+@contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """BLAS/LAPACK on one thread while the block runs (module docstring: speed, and the same bits in every process).
+
+    The setting belongs to the whole process, so the threads of one process share it by a count:
+    the first to enter limits BLAS to one thread, the last to leave restores the original setting.
+    """
+    global _blas_users, _blas_limiter
+    with _blas_lock:
+        if _blas_users == 0:
+            _blas_limiter = ThreadpoolController().limit(limits=1, user_api="blas")
+        _blas_users += 1
+    try:
+        yield
+    finally:
+        with _blas_lock:
+            _blas_users -= 1
+            if _blas_users == 0:
+                _blas_limiter.restore_original_limits()
+                _blas_limiter = None
 
 
 def is_worker_process() -> bool:
@@ -121,6 +162,8 @@ __all__ = [
     "is_worker_process",
     "map_threads",
     "mark_worker_process",
+    "run_as_worker",
+    "single_threaded_blas",
     "reserved_threads",
     "thread_budget",
 ]

@@ -47,16 +47,14 @@ import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
-from threadpoolctl import ThreadpoolController
 from tqdm import tqdm
 
 from components.planetary import DEFAULT_STEPS_PER_PERIOD, PlanetaryModel, load
 from gearsym import ConfigError, GearsymError
-from gearsym.parallel import mark_worker_process
+from gearsym.parallel import mark_worker_process, run_as_worker, single_threaded_blas
 
 Item = TypeVar("Item")
 Result = TypeVar("Result")
@@ -147,7 +145,9 @@ class ProcessExecutor(Executor):
 class DaskExecutor(Executor):
     """Items as tasks on the Dask distributed cluster whose scheduler is at ``scheduler_address``.
 
-    The workers need gearsym installed (and the configuration: a built-in name, or a path they can read).
+    The workers need gearsym installed (and the configuration: a built-in name, or a path they can read). Each
+    task makes its worker process a sweep worker first (:func:`gearsym.parallel.run_as_worker`: one thread, BLAS
+    on one thread), as :class:`ProcessExecutor`'s initializer does.
     """
 
     def __init__(self, scheduler_address: str) -> None:
@@ -163,7 +163,7 @@ class DaskExecutor(Executor):
             progress: bool = True) -> list[Result]:
         from dask.distributed import as_completed as dask_as_completed
 
-        futures = self._client.map(function, list(items), pure=False)
+        futures = self._client.map(functools.partial(run_as_worker, function), list(items), pure=False)
         return _gather(futures, dask_as_completed(futures), description, progress, lambda: self._client.cancel(futures))
 
     def close(self) -> None:
@@ -190,34 +190,6 @@ def make_executor(kind: str | None = None, *, scheduler: str | None = None, work
     if kind == "process":
         return ProcessExecutor(workers)
     return DaskExecutor(scheduler)
-
-
-# ------------------------------------------------------------------------------------- deterministic BLAS
-_blas_lock = threading.Lock()
-_blas_users = 0
-_blas_limiter: Any = None
-
-
-@contextmanager
-def single_threaded_blas() -> Iterator[None]:
-    """BLAS/LAPACK on one thread while the block runs (see the module docstring for why).
-
-    The setting belongs to the whole process, so the threads of one process share it by a count:
-    the first to enter limits BLAS to one thread, the last to leave restores the original setting.
-    """
-    global _blas_users, _blas_limiter
-    with _blas_lock:
-        if _blas_users == 0:
-            _blas_limiter = ThreadpoolController().limit(limits=1, user_api="blas")
-        _blas_users += 1
-    try:
-        yield
-    finally:
-        with _blas_lock:
-            _blas_users -= 1
-            if _blas_users == 0:
-                _blas_limiter.restore_original_limits()
-                _blas_limiter = None
 
 
 # ------------------------------------------------------------------------------------------ the task

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import functools
+import multiprocessing
 import threading
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -14,11 +17,14 @@ from gearsym.simulation import Simulator
 from studies.sweep import ProcessExecutor
 
 
-def worker_budget(_: object) -> tuple[int, bool, str | None]:
-    """What a process reports about its policy (run in a sweep worker)."""
+def worker_budget(_: object) -> tuple[int, bool, str | None, list[int]]:
+    """What a process reports about its policy (run in a sweep worker): budget, marked, environment, BLAS threads."""
     import os
 
-    return thread_budget(), parallel.is_worker_process(), os.environ.get(THREADS_VARIABLE)
+    from threadpoolctl import threadpool_info
+
+    blas = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+    return thread_budget(), parallel.is_worker_process(), os.environ.get(THREADS_VARIABLE), blas
 
 
 def test_budget_from_the_environment_or_the_cpus(monkeypatch):
@@ -68,10 +74,22 @@ def test_map_threads_keeps_item_order_and_respects_the_budget(monkeypatch):
 
 
 def test_sweep_worker_processes_run_on_one_thread(monkeypatch):
-    """ProcessExecutor marks its workers at start: budget 1, inherited by their children via the environment."""
+    """ProcessExecutor marks its workers at start: budget 1, inherited by their children via the environment, and
+    BLAS on one thread for the worker's life (the same bits in any process: gearsym.parallel)."""
     monkeypatch.setenv(THREADS_VARIABLE, "2")
     with ProcessExecutor(workers=1) as executor:
-        assert executor.map(worker_budget, [0], progress=False) == [(1, True, "1")]
+        [(budget, marked, variable, blas)] = executor.map(worker_budget, [0], progress=False)
+    assert (budget, marked, variable) == (1, True, "1")
+    assert blas and set(blas) == {1}
+
+
+def test_run_as_worker_marks_a_process_without_an_initializer(monkeypatch):
+    """run_as_worker (what the Dask executor submits) makes its process a worker before it runs the task."""
+    monkeypatch.setenv(THREADS_VARIABLE, "2")
+    with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as plain:
+        assert plain.submit(worker_budget, 0).result()[:3] == (2, False, "2")  # a plain process is no worker
+        report = plain.submit(functools.partial(parallel.run_as_worker, worker_budget), 0).result()
+    assert report[:3] == (1, True, "1") and set(report[3]) == {1}
 
 
 def test_periodic_uses_the_granted_threads_and_gives_the_same_bits(monkeypatch, tmp_path):

@@ -43,6 +43,7 @@ from components.planetary.spec import LumpedRingSpec, StageSpec
 from components.planetary.config import load_stage
 from components.planetary.stage import PlanetaryStage, build_stage
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
+from gearsym.parallel import single_threaded_blas
 from gearsym.simulation import Simulator
 
 #: The configuration used when none is named (``gearsym run``, ``gearsym modes`` …).
@@ -283,12 +284,17 @@ _worker_lock = threading.Lock()
 
 
 def evaluate_point(task: SweepTask, values: Mapping[str, float]) -> dict[str, Any]:
-    """The steady-state metrics of ``task`` at ``values`` (runs in a worker; the model is built once per process)."""
-    with _worker_lock:
-        if task.spec not in _worker_models:
-            _worker_models[task.spec] = PlanetaryModel(task.spec, task.source)
-            while len(_worker_models) > WORKER_MODELS:
-                _worker_models.popitem(last=False)
-        _worker_models.move_to_end(task.spec)
-        model = _worker_models[task.spec]
-    return model.simulate(values, **dict(task.run)).metrics()
+    """The steady-state metrics of ``task`` at ``values`` (runs in a worker; the model is built once per process).
+
+    BLAS runs on one thread throughout (:func:`gearsym.parallel.single_threaded_blas`), so that a point gives the
+    same bits in any process and under any executor (:mod:`gearsym.parallel`).
+    """
+    with single_threaded_blas():
+        with _worker_lock:
+            if task.spec not in _worker_models:
+                _worker_models[task.spec] = PlanetaryModel(task.spec, task.source)
+                while len(_worker_models) > WORKER_MODELS:
+                    _worker_models.popitem(last=False)
+            _worker_models.move_to_end(task.spec)
+            model = _worker_models[task.spec]
+        return model.simulate(values, **dict(task.run)).metrics()

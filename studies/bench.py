@@ -179,6 +179,10 @@ class NumpyEquations:
     def __init__(self, dynamics: LinearDynamics) -> None:
         if dynamics.springs.unilateral.any():
             raise AnalysisError("the NumPy baseline integrates the linear (bilateral) model; this one has loss of contact")
+        if dynamics.elements.count:
+            raise AnalysisError(f"the NumPy baseline knows time-varying stiffness only in scalar springs; this model has "
+                                f"{dynamics.elements.count} other time-varying element(s) "
+                                f"({', '.join(dynamics.elements.names)})")
         n = dynamics.size
         self.n = n
         self.dynamics = dynamics

@@ -17,8 +17,9 @@ import json
 import numpy as np
 import pytest
 
-from gearsym import AnalysisError, ConfigError
+from gearsym import TIME, AnalysisError, Component, ConfigError, Connection, Energy, System, ca
 from gearsym.cli import main
+from gearsym.dynamics import linear_dynamics
 from gearsym.simulation import Simulator
 from studies.bench import HHT_STEPS_PER_PERIOD, METHODS, STARTS, NumpyEquations, format_report, run_benchmark
 from studies.bench import main as bench_main
@@ -164,6 +165,35 @@ def test_bench_hht_step_selection_is_second_order(bench):
     chosen = rest["methods"]["gearsym_hht"]
     assert chosen["steps_per_period"] == selection[-1]["steps_per_period"]
     assert all(s["agreement"] > bench["tolerance"] for s in selection[:-1])  # the largest step that meets it
+
+
+class _Slider(Component):
+    """One coordinate x with T = ½ ẋ² (a body for the refusal test below)."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.x = self.coordinate("x", "m", "position")
+
+    def kinetic_energy(self) -> Energy:
+        return 0.5 * self.x.v**2
+
+
+def test_numpy_baseline_refuses_time_varying_elements_other_than_springs():
+    """The baseline's equations know K(t) − K̄ only as A diag(Δk) Aᵀ: a user element whose Hessian varies in time
+    (K(t) = K̄ + P ΔH(t) Pᵀ, gearsym.dynamics) would be integrated with its mean, so it is refused by name."""
+    slider = _Slider("a")
+
+    class Pulsing(Connection):
+        def potential_energy(self) -> Energy:
+            return 0.5 * 10.0 * (1 + 0.3 * ca.sin(TIME)) * slider.x.q**2
+
+        def static_potential_energy(self) -> Energy:
+            return 0.5 * 10.0 * slider.x.q**2
+
+    system = System("pulsing")
+    system.add(slider, Pulsing("pulsing_link"))
+    with pytest.raises(AnalysisError, match="time-varying element.*pulsing_link"):
+        NumpyEquations(linear_dynamics(system.assemble()))
 
 
 def test_numpy_rhs_is_the_split_equation(rigid_dynamics):

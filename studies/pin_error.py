@@ -28,7 +28,8 @@ from gearsym.results import write_csv_atomic, write_json_atomic, write_text_atom
 from studies.registry import StudyReport
 from studies.report_text import direction, partial_verdict, percent_change, relation, verdict
 from studies.sweep import Executor, StageCase, prepared_model, single_threaded_blas
-from studies.thickness import CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, history_peak_to_peak
+from studies.thickness import (CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, history_peak_to_peak,
+                              model_counts)
 
 RINGS = ("rigid", "flexible")
 #: Direction of the pin misalignment of planet 1 → model parameter [m].
@@ -283,6 +284,7 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
     errors = MISALIGNMENTS_QUICK if quick else MISALIGNMENTS_FULL
     histories = MISALIGNMENTS_QUICK if quick else HISTORIES_FULL
     rows = error_sweep(DIRECTIONS, errors, resolution, executor, "Fig. 11 points")
+    models = model_counts(rows)
     add_history_numbers(rows)
     numbers = pin_numbers(rows)
     curves = {(ring, label): curve(rows, ring, label) for ring in RINGS for label in DIRECTIONS}
@@ -292,10 +294,10 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
     paper = {(ring, label): {0.0: PAPER[ring][label][0], 5e-5: PAPER[ring][label][1]} for ring in RINGS for label in DIRECTIONS}
     files = [sweep_rows_csv(out / "pin_error.csv", rows, "misalignment_mm"),
              histories_csv(out / "pin_error_histories.csv", rows, "tangential", histories, "tangential"),
-             write_json_atomic(out / "pin_error.json", {"quick": quick, "numbers": numbers}),
+             write_json_atomic(out / "pin_error.json", {"quick": quick, **models, "numbers": numbers}),
              error_sweep_figure(curves, paper, history_data, out / "pin_error.png", figure="Fig. 11",
                                 xlabel="pin misalignment of planet 1 [mm]", history_label="tangential misalignment")]
     seconds = time.perf_counter() - start
     summary = _summary(numbers, quick, resolution, seconds)
     files.append(write_text_atomic(out / "pin_error.md", summary + "\n"))
-    return StudyReport("pin_error", summary, files, {"quick": quick, **numbers}, time.perf_counter() - start)
+    return StudyReport("pin_error", summary, files, {"quick": quick, **models, **numbers}, time.perf_counter() - start)

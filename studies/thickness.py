@@ -20,6 +20,7 @@ and its parameter values) and :func:`evaluate_tasks`, which maps tasks over an e
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -81,7 +82,8 @@ def evaluate_task(task: LoadSharingTask) -> dict[str, Any]:
     Returns ``load_sharing`` and ``dynamic_factor`` per mesh type, ``load_sharing_coefficient`` (the larger of
     the two sides), the static and maximum mesh forces [N], the largest Floquet multiplier, the ring's lowest
     frequencies, ``times_s`` (from the start of the record) and ``load_sharing_history`` per mesh type
-    (times × planets, L_i(t) = N F_i / Σ F_j).
+    (times × planets, L_i(t) = N F_i / Σ F_j), and ``model``: which model ran it (the case's model key), in which
+    process, and whether that process loaded it from the model cache or built it (:func:`model_counts`).
     """
     case = task.case
     with single_threaded_blas():
@@ -98,7 +100,22 @@ def evaluate_task(task: LoadSharingTask) -> dict[str, Any]:
         **_ring_frequencies(prepared),
         "times_s": response.times - response.times[0],
         "load_sharing_history": {kind: response.load_sharing_history(kind) for kind in MESH_TYPES},
+        "model": {"key": case.model_key(), "process": os.getpid(),
+                  "loaded_from_cache": bool(prepared.provenance["loaded_from_cache"])},
     }
+
+
+def model_counts(results: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """How many models a sweep built, from the ``model`` record of each of its results (:func:`evaluate_task`).
+
+    ``models_built``: the distinct models (configurations) the points ran on — each built once, by one process,
+    the others loading it from the model cache; ``model_instances``: over the (process, model) pairs, how many
+    processes ``built`` a model and how many ``loaded_from_cache`` one (a warm cache builds none).
+    """
+    instances = {(r["model"]["process"], r["model"]["key"]): r["model"]["loaded_from_cache"] for r in results}
+    loaded = sum(instances.values())
+    return {"models_built": len({key for _, key in instances}),
+            "model_instances": {"built": len(instances) - loaded, "loaded_from_cache": loaded}}
 
 
 def evaluate_tasks(tasks: Sequence[LoadSharingTask], executor: Executor | None = None,

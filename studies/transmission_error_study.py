@@ -29,7 +29,7 @@ from studies.pin_error import PAPER as PIN_ERROR_PAPER
 from studies.report_text import partial_verdict, percent_change, times, verdict
 from studies.thickness import RING_PLANET_MESH_STIFFNESS
 from studies.sweep import Executor, StageCase
-from studies.thickness import CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, owned_executor
+from studies.thickness import CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, model_counts, owned_executor
 
 PARAMETER = "ring_planet1.te_amplitude"
 LABEL = "ring_planet1_te"
@@ -177,6 +177,7 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
     with owned_executor(executor) as pool:
         rows = error_sweep({LABEL: PARAMETER}, amplitudes, resolution, pool, "Fig. 12 points")
         references = static_references(max(amplitudes) - NOMINAL, resolution, pool)
+    models = model_counts(rows)
     add_history_numbers(rows)
     numbers = te_numbers(rows)
     numbers["references"] = {"mismatch_m": max(amplitudes) - NOMINAL, **references}
@@ -189,11 +190,11 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
                            for e in histories} for ring in RINGS}
     files = [sweep_rows_csv(out / "transmission_error.csv", rows, "te_amplitude_mm"),
              histories_csv(out / "transmission_error_histories.csv", rows, LABEL, histories, "te"),
-             write_json_atomic(out / "transmission_error.json", {"quick": quick, "numbers": numbers}),
+             write_json_atomic(out / "transmission_error.json", {"quick": quick, **models, "numbers": numbers}),
              error_sweep_figure(curves, paper, history_data, out / "transmission_error.png", figure="Fig. 12",
                                 xlabel="static transmission error amplitude of planet 1's ring–planet mesh [mm]",
                                 history_label="planet 1 TE", marker_at=NOMINAL)]
     seconds = time.perf_counter() - start
     summary = _summary(numbers, quick, resolution, seconds)
     files.append(write_text_atomic(out / "transmission_error.md", summary + "\n"))
-    return StudyReport("transmission_error", summary, files, {"quick": quick, **numbers}, time.perf_counter() - start)
+    return StudyReport("transmission_error", summary, files, {"quick": quick, **models, **numbers}, time.perf_counter() - start)

@@ -9,6 +9,7 @@ say the same). Runtime: about 65 s (Fig. 10: 18 models) + 15 s (Fig. 11) + 16 s 
 from __future__ import annotations
 
 import csv
+import json
 from collections import defaultdict
 from pathlib import Path
 
@@ -206,6 +207,18 @@ def test_fig12_flexible_ring_is_less_sensitive_to_the_transmission_error(transmi
 
 
 # ------------------------------------------------------------------------------------------ the task runner
+@pytest.mark.parametrize("study", ["pin_error", "transmission_error"])
+def test_error_sweeps_build_one_model_per_ring_type(study: str, request: pytest.FixtureRequest) -> None:
+    """Figs. 11 and 12 sweep the errors as parameter values: the JSON summary reports ``models_built`` = 2 (one model
+    per ring type, rigid and flexible), and no process built a model another had put in the model cache (at most
+    one build per model; a warm cache builds none)."""
+    out = request.getfixturevalue(study)
+    data = json.loads((out / f"{study}.json").read_text())
+    assert data["models_built"] == 2
+    instances = data["model_instances"]
+    assert instances["built"] <= 2 and instances["built"] + instances["loaded_from_cache"] >= 2
+
+
 def test_sweep_tasks_give_identical_results_serially_and_over_processes() -> None:
     """The studies' task runner gives the same bits in the calling process and in worker processes (BLAS on one thread)."""
     case = StageCase("five_mw", ring="rigid", periods=1, steps_per_period=128)

@@ -1,13 +1,14 @@
 """Seed Fig. 10: the maximum load-sharing coefficient against the ring's thickness ratio γ = R1/R0.
 
 For each support stiffness of seed Table 4 (low, medium, high; transverse/axial N/m) and each γ the 5-MW
-stage with the reduced flexible ring is its own :class:`studies.sweep.StageCase`, with the configuration
-overrides ``ring.gamma``, ``ring.support_transverse`` and ``ring.support_axial``: the ring's reduced basis
-(its modes below the cutoff plus the static corrections of the mesh loads) is computed at that point. γ and
-the support stiffness are not swept as parameter values of one reduced model, because a basis computed at
-γ = 1.1 and K_t = 18e10 N/m is not a basis of the ring at γ = 1.15 (15 % off in frequency) or at
-K_t = 6e10 N/m (9 % off). Every case builds its own model (15–20 s), so the cases run in parallel over
-processes (:func:`evaluate_tasks`). The rigid ring on the same supports is run beside each as a reference.
+stage runs with ``ring.gamma``, ``ring.support_transverse`` and ``ring.support_axial`` set. With the rigid ring
+these are parameter values of ONE model (the rigid ring's mass, inertia and support springs are exact
+expressions of them), built and compiled once. The reduced flexible ring's basis (its modes below the cutoff
+plus the static corrections of the mesh loads) is exact only at the point where it is computed — a basis made
+at γ = 1.1 and K_t = 18e10 N/m is 15 % off in frequency at γ = 1.15 and 9 % off at K_t = 6e10 N/m — so each
+(γ, support) point of the flexible ring is its own configuration (:func:`thickness_task`), a model of its own
+(15–20 s to build), and the cases run in parallel over processes (:func:`evaluate_tasks`). The study's JSON
+summary reports ``models_built``.
 
 The paper's claims (seed §4, Fig. 10; Conclusions 3): with medium and high support stiffness the
 load-sharing coefficient hardly changes with γ; with low support stiffness it falls rapidly as γ grows.
@@ -145,19 +146,33 @@ def history_peak_to_peak(result: Mapping[str, Any], kind: str = "ring_planet") -
 
 
 # ------------------------------------------------------------------------------ the study
-def thickness_case(gamma: float, support: str, ring: str, run: tuple[int, int]) -> StageCase:
-    """The 5-MW stage with the ring of thickness ratio ``gamma`` on the Table 4 ``support``."""
+#: Ring models whose (γ, support) points are parameter values of one model (module docstring); the others are
+#: built per point.
+RINGS_AS_VALUES = ("rigid",)
+
+
+def thickness_values(gamma: float, support: str) -> dict[str, float]:
+    """The ring's thickness ratio ``gamma`` and the Table 4 ``support`` stiffnesses [N/m] by their keys (the names of
+    the model's parameters and of the configuration's keys alike)."""
     transverse, axial = PAPER_SUPPORTS[support]
-    return StageCase(CONFIG, {"ring.gamma": float(gamma), "ring.support_transverse": transverse, "ring.support_axial": axial},
-                     ring=ring, periods=run[0], steps_per_period=run[1])
+    return {"ring.gamma": float(gamma), "ring.support_transverse": transverse, "ring.support_axial": axial}
+
+
+def thickness_task(gamma: float, support: str, ring: str, run: tuple[int, int]) -> LoadSharingTask:
+    """The 5-MW stage with the ring of thickness ratio ``gamma`` on the Table 4 ``support``: parameter values of the
+    ring's one model for a ring of :data:`RINGS_AS_VALUES`, else a configuration of its own."""
+    values = thickness_values(gamma, support)
+    if ring in RINGS_AS_VALUES:
+        return LoadSharingTask(StageCase(CONFIG, ring=ring, periods=run[0], steps_per_period=run[1]), values)
+    return LoadSharingTask(StageCase(CONFIG, values, ring=ring, periods=run[0], steps_per_period=run[1]))
 
 
 def thickness_sweep(gammas: Sequence[float], run: tuple[int, int], executor: Executor | None = None,
                     progress: bool = True) -> list[dict[str, Any]]:
-    """Rows (support, γ, ring, metrics) of every (support, γ) for the flexible and the rigid ring."""
+    """Rows (support, γ, ring, metrics, the model that ran it) of every (support, γ) for the flexible and the rigid ring."""
     keys = [(support, float(g), ring) for ring in ("flexible", "rigid") for support in PAPER_SUPPORTS for g in gammas]
-    tasks = [LoadSharingTask(thickness_case(g, support, ring, run)) for support, g, ring in keys]
-    results = evaluate_tasks(tasks, executor, "Fig. 10 cases", progress)
+    tasks = [thickness_task(g, support, ring, run) for support, g, ring in keys]
+    results = evaluate_tasks(tasks, executor, "Fig. 10 points", progress)
     rows = []
     for (support, gamma, ring), result in zip(keys, results):
         transverse, axial = PAPER_SUPPORTS[support]
@@ -306,6 +321,7 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
     start = time.perf_counter()
     run_resolution = QUICK_RUN if quick else FULL_RUN
     rows = thickness_sweep(GAMMA_QUICK if quick else GAMMA_FULL, run_resolution, executor)
+    models = model_counts(rows)
     for row in rows:
         row["periods"], row["steps_per_period"] = run_resolution
     numbers = thickness_numbers(rows)
@@ -321,9 +337,9 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
               "" if r["ring_first_bending_mode_hz"] is None else r["ring_first_bending_mode_hz"],
               r["floquet_multiplier_max"], r["coordinates"], r["periods"], r["steps_per_period"]] for r in rows]
     files = [write_csv_atomic(out / "thickness.csv", header, lines),
-             write_json_atomic(out / "thickness.json", {"quick": quick, "numbers": numbers}),
+             write_json_atomic(out / "thickness.json", {"quick": quick, **models, "numbers": numbers}),
              thickness_figure(_curves(rows, "flexible"), _curves(rows, "rigid"), PAPER_SUPPORTS, out / "thickness.png")]
     seconds = time.perf_counter() - start
     summary = _summary(rows, numbers, quick, seconds)
     files.append(write_text_atomic(out / "thickness.md", summary + "\n"))
-    return StudyReport("thickness", summary, files, {"quick": quick, **numbers}, time.perf_counter() - start)
+    return StudyReport("thickness", summary, files, {"quick": quick, **models, **numbers}, time.perf_counter() - start)

@@ -80,6 +80,14 @@ def test_fig10_each_thickness_and_support_has_its_own_reduced_ring(thickness: Pa
         assert by_gamma[0][1] > by_gamma[-1][1]
 
 
+def test_fig10_rigid_ring_points_are_values_of_one_model(thickness: Path) -> None:
+    """The JSON summary's ``models_built``: one rigid-ring model for all (γ, support) points (parameter values), and a
+    flexible-ring model per point (its reduced basis is exact at its point only): 1 + 3 × 3 in the quick run."""
+    data = json.loads((thickness / "thickness.json").read_text())
+    assert data["models_built"] == 1 + len(PAPER_SUPPORTS) * 3
+    assert data["model_instances"]["built"] <= data["models_built"]
+
+
 def test_fig10_medium_and_high_support_load_sharing_hardly_changes_with_thickness(thickness: Path) -> None:
     """Seed §4, Fig. 10: with medium and high support stiffness the load-sharing coefficient hardly changes with γ.
 

@@ -15,8 +15,9 @@ Compile once, change only values: the stage is built, assembled and its step com
 distinct model and process (:func:`prepared_model`, a module-level cache), and the compiled library
 is cached on disk by a hash of its generated source (:mod:`gearsym.codegen`). :func:`sweep` prepares
 the case in the calling process before dispatching, so worker processes on this machine load that
-library instead of compiling it; each worker then only builds the symbolic model and runs it for
-its points' parameter values. (Workers on other machines compile once per machine cache.)
+library instead of compiling it, and the model itself from the model cache
+(:func:`components.planetary.load`) instead of building it; each worker then only runs it for its
+points' parameter values. (Workers on other machines build and compile once per machine cache.)
 
 Same results whichever runs them: an evaluation is the same code on the same inputs, so it is
 bit-identical in any process, provided the floating-point reductions do not depend on the

@@ -27,6 +27,22 @@ PAPER = {"dynamic_factor_ring_planet": (1.045, 1.020), "load_sharing": (1.029, 1
 SMALL_CHANGE = 0.005
 
 
+def fig5_claims(metrics: dict, tolerance: float = 0.0) -> dict[str, bool]:
+    """The verdicts of seed Fig. 5's claims on ``metrics[ring]`` (``dynamic_factor``, ``load_sharing`` per mesh type).
+
+    ``ring_planet_lowered``: the flexible ring's ring–planet dynamic factor below the rigid ring's;
+    ``load_sharing_lowered``: its load-sharing coefficient (the larger of both sides) below; ``sun_planet_rises_slightly``:
+    its sun–planet dynamic factor above, by less than :data:`SMALL_CHANGE`. A change counts when it exceeds
+    ``tolerance`` (the accuracy of the steady state; 0: any change).
+    """
+    ls = {ring: max(m["load_sharing"].values()) for ring, m in metrics.items()}
+    rp = {ring: m["dynamic_factor"]["ring_planet"] for ring, m in metrics.items()}
+    sp_change = metrics["flexible"]["dynamic_factor"]["sun_planet"] - metrics["rigid"]["dynamic_factor"]["sun_planet"]
+    return {"ring_planet_lowered": rp["flexible"] < rp["rigid"] - tolerance,
+            "load_sharing_lowered": ls["flexible"] < ls["rigid"] - tolerance,
+            "sun_planet_rises_slightly": tolerance < sp_change < SMALL_CHANGE}
+
+
 def _summary(metrics: dict) -> str:
     """The study's markdown: ours against the paper's numbers, and each claim of the paper with the verdict ours give.
 
@@ -45,16 +61,16 @@ def _summary(metrics: dict) -> str:
           f"| load-sharing coefficient (max of both sides) | {ls['rigid']:.4f} | {ls['flexible']:.4f} | {paper_ls[0]} | {paper_ls[1]} |",
           "", "## The paper's claims on our data", ""]
     sp_change = sp["flexible"] - sp["rigid"]
-    sp_rises = 0 < sp_change < SMALL_CHANGE
+    claims = fig5_claims(metrics)
     md += [
         f"* **The flexible ring lowers the ring–planet dynamic factor** (paper {paper_rp[0]:.3f} → {paper_rp[1]:.3f}) — "
-        f"{verdict(rp['flexible'] < rp['rigid'])}: ours {rp['rigid']:.4f} → {rp['flexible']:.4f} "
+        f"{verdict(claims['ring_planet_lowered'])}: ours {rp['rigid']:.4f} → {rp['flexible']:.4f} "
         f"({rp['flexible'] - rp['rigid']:+.4f}).",
         f"* **The flexible ring lowers the load-sharing coefficient** (paper {paper_ls[0]} → {paper_ls[1]}) — "
-        f"{verdict(ls['flexible'] < ls['rigid'])}: ours {ls['rigid']:.4f} → {ls['flexible']:.4f} "
+        f"{verdict(claims['load_sharing_lowered'])}: ours {ls['rigid']:.4f} → {ls['flexible']:.4f} "
         f"({ls['flexible'] - ls['rigid']:+.4f}).",
         f"* **The sun–planet dynamic factor rises slightly with the flexible ring** (criterion: it rises, by less than "
-        f"{SMALL_CHANGE}) — {verdict(sp_rises)}: ours {sp['rigid']:.4f} → {sp['flexible']:.4f}, it "
+        f"{SMALL_CHANGE}) — {verdict(claims['sun_planet_rises_slightly'])}: ours {sp['rigid']:.4f} → {sp['flexible']:.4f}, it "
         f"{direction(sp_change, 0.0, ('rises', 'falls', 'stays'))}"
         + (" slightly." if 0 < abs(sp_change) < SMALL_CHANGE else "."),
     ]

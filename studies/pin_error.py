@@ -147,6 +147,25 @@ RISE_TOLERANCE = 1e-3
 COMPARABLE = 0.25
 
 
+def pin_error_claims(numbers: Mapping[str, Any]) -> dict[str, bool]:
+    """The verdicts of seed Fig. 11's claims on :func:`pin_numbers`.
+
+    ``raises_<direction>``: the coefficient rises by more than :data:`RISE_TOLERANCE` from 0 to the largest misalignment
+    on both rings; ``tangential_largest``: the tangential rise the largest on both rings; ``flexible_lower_everywhere``:
+    the flexible ring's coefficient the lower at every direction and misalignment; ``dynamic_grows`` and
+    ``dynamic_amplitude_increases``: the mean and the peak-to-peak of max_i L_i(t) larger at the largest tangential
+    misalignment than at 0 on both rings.
+    """
+    claims = {f"raises_{d}": all(numbers[ring][d]["rise"] > RISE_TOLERANCE for ring in RINGS) for d in DIRECTIONS}
+    claims["tangential_largest"] = all(
+        numbers[ring]["tangential"]["rise"] > max(numbers[ring][d]["rise"] for d in ("radial", "axial")) for ring in RINGS)
+    claims["flexible_lower_everywhere"] = bool(numbers["flexible_lower_everywhere"])
+    tangential = [numbers[ring]["tangential"] for ring in RINGS]
+    claims["dynamic_grows"] = all(t["dynamic_mean"][-1] > t["dynamic_mean"][0] for t in tangential)
+    claims["dynamic_amplitude_increases"] = all(t["dynamic_peak_to_peak"][-1] > t["dynamic_peak_to_peak"][0] for t in tangential)
+    return claims
+
+
 def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seconds: float) -> str:
     """The study's markdown: the table, and each claim of the paper with its criterion and the verdict our numbers give.
 
@@ -171,7 +190,8 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
             md.append(f"| {ring} | {label} | {n['at_zero']:.4f} | {n['at_max']:.4f} | {rise} | {p0} | {p1} | {p1 - p0:+.3f} |")
     r, f = numbers["rigid"], numbers["flexible"]
     tr, tf = r["tangential"], f["tangential"]
-    raised = [d for d in DIRECTIONS if all(numbers[ring][d]["rise"] > RISE_TOLERANCE for ring in RINGS)]
+    claims = pin_error_claims(numbers)
+    raised = [d for d in DIRECTIONS if claims[f"raises_{d}"]]
     others = [d for d in DIRECTIONS if d not in raised]
     unchanged = [d for d in others if all(abs(numbers[ring][d]["rise"]) < RISE_TOLERANCE for ring in RINGS)]
     raises = (f"* **Misalignment raises the load-sharing coefficient** (criterion: a rise above {RISE_TOLERANCE:g} at 0.05 mm "
@@ -203,8 +223,7 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
                    "with equal pressure angles this holds exactly; the paper's larger radial and axial effects must come from "
                    "a different definition (Zhai et al. 2016) or a model in which the planet does not turn freely, neither of "
                    "which it publishes.")
-    tangential_largest = all(numbers[ring]["tangential"]["rise"] > max(numbers[ring][d]["rise"] for d in ("radial", "axial"))
-                             for ring in RINGS)
+    tangential_largest = claims["tangential_largest"]
     paper_relief = PAPER["flexible"]["tangential"][1] - PAPER["flexible"]["tangential"][0]
     paper_rigid = PAPER["rigid"]["tangential"][1] - PAPER["rigid"]["tangential"][0]
     md += [
@@ -221,17 +240,16 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
         f"and its tangential rise is {tf['rise']:.4f} against the rigid ring's {tr['rise']:.4f} ("
         + (f"{percent_change(tf['rise'], tr['rise'])}; " if tr["rise"] != 0 else "")
         + f"paper {paper_relief:.3f} against {paper_rigid:.3f}, {percent_change(paper_relief, paper_rigid)}).",
-        _dynamic_claim(tr, tf),
+        _dynamic_claim(tr, tf, claims),
         "",
         _magnitudes(tr, tf),
     ]
     return "\n".join(md)
 
 
-def _dynamic_claim(tr: Mapping[str, Any], tf: Mapping[str, Any]) -> str:
+def _dynamic_claim(tr: Mapping[str, Any], tf: Mapping[str, Any], claims: Mapping[str, bool]) -> str:
     """The claim on the dynamic coefficient under growing tangential misalignment (both rings), from the histories."""
-    grows = all(t["dynamic_mean"][-1] > t["dynamic_mean"][0] for t in (tr, tf))
-    increases = all(t["dynamic_peak_to_peak"][-1] > t["dynamic_peak_to_peak"][0] for t in (tr, tf))
+    grows, increases = claims["dynamic_grows"], claims["dynamic_amplitude_increases"]
     text = (f"* **With growing tangential misalignment the dynamic coefficient grows and its amplitude increases** (criterion: "
             f"the mean and the peak-to-peak of max_i L_i(t) over the record larger at 0.05 mm than at 0 on both rings) — "
             f"{partial_verdict(grows + increases, 2)}: the coefficient's mean over the record "

@@ -209,13 +209,44 @@ def _order(values: dict[str, float], lines: tuple[str, ...], scale: float) -> st
     return text
 
 
+#: The deformation is "largest at the ends" where its maximum lies farther than this from B/2 (fraction of B).
+END_DISTANCE = 0.4
+
+
+def stress_peak_lines(numbers: dict) -> list[str]:
+    """The tooth lines whose stress along the width peaks at mid-width and falls symmetrically (:func:`width_profile`)."""
+    return [line for line in ("pitch", "root", "tip") if numbers["stress_along_width"][line]["peaks_mid_symmetric"]]
+
+
+def deformation_end_lines(numbers: dict) -> list[str]:
+    """The lines (pitch, tip) whose deformation along the width is largest at an end of the face (:data:`END_DISTANCE`)."""
+    return [line for line in ("pitch", "tip")
+            if abs(numbers["deformation_along_width"][line]["x_of_max_over_B"] - 0.5) > END_DISTANCE]
+
+
+def distribution_claims(numbers: dict) -> dict[str, bool]:
+    """The verdicts of seed Figs. 7–9's claims on the numbers of :func:`distribution`.
+
+    ``stress_peaks_mid_width`` (Fig. 7): on the tip, pitch and root lines the stress peaks at mid-width and falls
+    symmetrically to the ends; ``root_stress_exceeds_pitch``: at the midpoints; ``stress_grows_tip_to_root`` (Fig. 9): on
+    the T/2 surface monotonically in most columns x; ``deformation_grows_root_to_tip``: at the midpoints;
+    ``deformation_largest_at_ends`` (Fig. 8): on the pitch and tip lines.
+    """
+    return {"stress_peaks_mid_width": len(stress_peak_lines(numbers)) == 3,
+            "root_stress_exceeds_pitch": bool(numbers["root_stress_exceeds_pitch"]),
+            "stress_grows_tip_to_root": numbers["surface"]["stress_grows_tip_to_root_share"] > 0.5,
+            "deformation_grows_root_to_tip": bool(numbers["deformation_grows_root_to_tip"]),
+            "deformation_largest_at_ends": len(deformation_end_lines(numbers)) == 2}
+
+
 def _claims(numbers: dict, point: dict | None) -> list[str]:
     """The bullets of "The paper's claims on our data": verdicts, descriptions and explanations from the numbers."""
     sw, dw, surf = numbers["stress_along_width"], numbers["deformation_along_width"], numbers["surface"]
     mid, mid_u = numbers["midpoint_max_von_mises_Pa"], numbers["midpoint_max_deformation_m"]
     comp, disp, history = numbers["pitch_line_components_T2_Pa"], numbers["tip_displacement_components_T2_m"], numbers["time"]
     out = []
-    peaks = [line for line in ("pitch", "root", "tip") if sw[line]["peaks_mid_symmetric"]]
+    claims = distribution_claims(numbers)
+    peaks = stress_peak_lines(numbers)
     status = partial_verdict(len(peaks), 3)
     if 0 < len(peaks) < 3:
         status = f"reproduced only on the {', '.join(peaks)}"
@@ -253,9 +284,9 @@ def _claims(numbers: dict, point: dict | None) -> list[str]:
             f"{ps['root']['max'] / 1e6:.2f} / {ps['tip']['max'] / 1e6:.2f} MPa."
             + (" The contact model is therefore not what makes our distribution differ: the smooth Ritz field of the rim "
                "cannot concentrate stress under a load." if same else ""))
-    out.append(f"* **Root stress above pitch stress** — {verdict(numbers['root_stress_exceeds_pitch'])} at the midpoints "
+    out.append(f"* **Root stress above pitch stress** — {verdict(claims['root_stress_exceeds_pitch'])} at the midpoints "
                f"({mid['root'] / 1e6:.2f} vs {mid['pitch'] / 1e6:.2f} MPa).")
-    grows = surf["stress_grows_tip_to_root_share"] > 0.5
+    grows = claims["stress_grows_tip_to_root"]
     text = (f"* **On the surface the stress grows from the tip to the root** (criterion: monotonically in most columns x) — "
             f"{verdict(grows)}: it does so in {100 * surf['stress_grows_tip_to_root_share']:.0f} % of the columns")
     if not grows and mid["tip"] > mid["root"]:
@@ -268,7 +299,7 @@ def _claims(numbers: dict, point: dict | None) -> list[str]:
         text += "."
     out.append(text)
     share = surf["deformation_grows_root_to_tip_share"]
-    text = (f"* **Deformation grows from the root to the tip** — {verdict(numbers['deformation_grows_root_to_tip'])}: at "
+    text = (f"* **Deformation grows from the root to the tip** — {verdict(claims['deformation_grows_root_to_tip'])}: at "
             f"x = B/2 {_order(mid_u, ('root', 'pitch', 'tip'), 1e6)} µm, and on the T/2 surface the tip exceeds the root in "
             f"{100 * surf['deformation_tip_above_root_share']:.0f} % of the columns x; |u| grows monotonically from root to "
             f"tip in {100 * share:.0f} % of them")
@@ -276,10 +307,10 @@ def _claims(numbers: dict, point: dict | None) -> list[str]:
         text += (f", elsewhere it has a maximum just inside the bore, at most "
                  f"{surf['deformation_max_inside_bore_excess_m'] * 1e6:.2f} µm above the tip value")
     out.append(text + ".")
-    ends = [line for line in ("pitch", "tip") if abs(dw[line]["x_of_max_over_B"] - 0.5) > 0.4]
+    ends = deformation_end_lines(numbers)
     bulges = _near_mid(dw["pitch"]["x_of_max_over_B"]) and _near_mid(dw["tip"]["x_of_max_over_B"])
     symmetric = dw["tip"]["asymmetry"] <= SYMMETRY_TOLERANCE
-    text = (f"* **Maximum deformation at both ends of the face, symmetric about B/2** — {verdict(len(ends) == 2)}: ours is "
+    text = (f"* **Maximum deformation at both ends of the face, symmetric about B/2** — {verdict(claims['deformation_largest_at_ends'])}: ours is "
             f"largest at pitch x/B = {dw['pitch']['x_of_max_over_B']:.2f}, tip x/B = {dw['tip']['x_of_max_over_B']:.2f}"
             f"{' (mid-width)' if bulges else ''}, {dw['tip']['ends_over_max']:.2f} of the maximum at the ends, "
             f"{'nearly symmetric' if symmetric else 'not symmetric'} (asymmetry {dw['tip']['asymmetry']:.3f}).")

@@ -23,7 +23,8 @@ PAPER_TABLE3 = [(27, 31, 27), (63, 70, 61), (69, 72, 69), (82, 88, 85), (95, 103
 COUNT = 10
 
 
-def _rows(result: ModesResult, count: int) -> list[dict]:
+def mode_rows(result: ModesResult, count: int) -> list[dict]:
+    """The first ``count`` non-zero modes: frequency [Hz], type, multiplicity and the three largest strain-energy shares."""
     groups, shares = result.modes.group_share("strain")
     rows = []
     for t in result.types:
@@ -39,7 +40,7 @@ def _rows(result: ModesResult, count: int) -> list[dict]:
 
 def table3(config: str = "five_mw", count: int = COUNT) -> dict[str, list[dict]]:
     """Rows (frequency, type, multiplicity, largest strain-energy shares) per ring model."""
-    return {ring: _rows(load(config, ring=ring).modes(), count) for ring in ("rigid", "flexible")}
+    return {ring: mode_rows(load(config, ring=ring).modes(), count) for ring in ("rigid", "flexible")}
 
 
 #: A group "governs" a mode when it holds more than this share of the mode's strain energy.

@@ -174,6 +174,18 @@ def thickness_numbers(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     return numbers
 
 
+def thickness_claims(numbers: Mapping[str, Any]) -> dict[str, bool]:
+    """The verdicts of seed Fig. 10's claims on :func:`thickness_numbers` (the flexible ring's curves).
+
+    ``stiff_supports_flat``: with the medium and high supports the coefficient's spread over γ is below
+    :data:`FLAT_SPREAD`; ``low_support_falls_rapidly``: with the low supports it is lower at the largest γ than at the
+    smallest by more than :data:`FLAT_SPREAD`.
+    """
+    flex = numbers["flexible"]
+    return {"stiff_supports_flat": flex["medium"]["spread"] < FLAT_SPREAD and flex["high"]["spread"] < FLAT_SPREAD,
+            "low_support_falls_rapidly": flex["low"]["at_gamma_min"] - flex["low"]["at_gamma_max"] > FLAT_SPREAD}
+
+
 #: The mean ring–planet mesh stiffness of the 5-MW stage [N/m] (seed Table 1, components/planetary/configs/five_mw.toml).
 RING_PLANET_MESH_STIFFNESS = 10.9e9
 #: "Quasi-static" ring: its lowest mode at least this many times the mesh frequency.
@@ -223,9 +235,9 @@ def _summary(rows: Sequence[Mapping[str, Any]], numbers: Mapping[str, Any], quic
         if top["load_sharing_coefficient"] - median > 1e-3 and (bump is None or top["load_sharing_coefficient"] - median > bump["excess"]):
             bump = {"support": support, "gamma": top["gamma"], "coefficient": top["load_sharing_coefficient"],
                     "excess": top["load_sharing_coefficient"] - median, "floquet": top["floquet_multiplier_max"]}
-    stiff_flat = med["spread"] < FLAT_SPREAD and high["spread"] < FLAT_SPREAD
+    claims = thickness_claims(numbers)
+    stiff_flat, falls_rapidly = claims["stiff_supports_flat"], claims["low_support_falls_rapidly"]
     change = low["at_gamma_max"] - low["at_gamma_min"]
-    falls_rapidly = -change > FLAT_SPREAD
     trend = direction(change, 0.0, ("rises", "falls", "stays"))
     size = " slightly" if low["spread"] < FLAT_SPREAD and trend != "stays" else ""
     as_flat = (", about as flat as on the stiffer supports" if low["spread"] <= 2 * max(med["spread"], high["spread"])

@@ -71,6 +71,19 @@ def static_references(mismatch: float, run: tuple[int, int], executor: Executor 
     return {name: r["load_sharing_coefficient"] for name, r in zip(points, results)}
 
 
+def transmission_error_claims(numbers: Mapping[str, Any]) -> dict[str, bool]:
+    """The verdicts of seed Fig. 12's claims on :func:`te_numbers`.
+
+    ``v_shaped_<ring>``: on that ring the minimum lies at the nominal 0.022 mm, the curve falling before it and rising
+    after it; ``flexible_less_sensitive``: the flexible ring's range of the coefficient over the amplitudes smaller than
+    the rigid ring's.
+    """
+    claims = {f"v_shaped_{ring}": bool(np.isclose(numbers[ring]["minimum_at_m"], NOMINAL, rtol=0, atol=1e-12)
+                                       and numbers[ring]["falls_then_rises"]) for ring in RINGS}
+    claims["flexible_less_sensitive"] = numbers["flexible"]["range"] < numbers["rigid"]["range"]
+    return claims
+
+
 #: Two ratios "agree" within this factor (either way).
 AGREEMENT_FACTOR = 2.0
 
@@ -101,8 +114,8 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
         "",
     ]
     at = {ring: numbers[ring]["minimum_at_m"] for ring in RINGS}
-    v_shaped = [ring for ring in RINGS
-                if np.isclose(at[ring], NOMINAL, rtol=0, atol=1e-12) and numbers[ring]["falls_then_rises"]]
+    claims = transmission_error_claims(numbers)
+    v_shaped = [ring for ring in RINGS if claims[f"v_shaped_{ring}"]]
     rises_both_sides = any(numbers[ring]["rise_below"] > 0 and numbers[ring]["rise_above"] > 0 for ring in RINGS)
     paper = [PAPER_RIGID[a] for a in (0.0, NOMINAL, 5e-5)]
     lowest = (f"* **The coefficient is lowest at 0.022 mm and rises on both sides** (criterion: on each ring the minimum at "
@@ -115,7 +128,7 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
                    "and load the planets alike; a different amplitude on one planet adds an error of amplitude |a − 0.022 mm| "
                    "to that planet alone, so the coefficient grows with the mismatch on either side (a V, since the "
                    "coefficient is a maximum).")
-    less_sensitive = f["range"] < r["range"]
+    less_sensitive = claims["flexible_less_sensitive"]
     sensitivity = (f"* **The flexible ring is less sensitive** (criterion: a smaller range of the coefficient over 0…0.05 mm) — "
                    f"{verdict(less_sensitive)}: the flexible ring's range is {f['range']:.4f} against the rigid ring's "
                    f"{r['range']:.4f}" + (f" ({percent_change(f['range'], r['range'])})" if r["range"] > 0 else "")

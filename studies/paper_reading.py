@@ -1,426 +1,578 @@
-"""Draft of the study ``paper_reading``: the seed paper's claims on its own reading of its model, and on ours.
+"""Study ``paper_reading``: every claim of the seed paper on its own reading of the model, on ours, and on the steps between.
 
-Our 5-MW model (``five_mw``) departs from the print in four stated ways; the configuration
-``five_mw_paper_reading`` follows the print in all four (each documented in that file):
+The models are :func:`studies.paper_variants.variants`: our default 5-MW stage, the paper reading
+(``five_mw_paper_reading``: the default with the four departures waves, measure, contact, torque), each departure
+alone on the default ("default + d") and the paper reading with each one undone ("paper − d"). On each the study
+measures the claims of seed §4 by the claim functions of the studies that own them:
 
-* ``waves``    — the ring's field in one circumferential wave, n = 1, cos family (eq. 6), not n = 0 … 40 in both;
-* ``measure``  — the end springs over eq. (4)'s printed measure dθ dr̄, Table 4 as densities (N/m²), not totals;
-* ``contact``  — the mesh at the midpoint of the pitch line (eq. 9), not averaged along the contact line;
-* ``torque``   — the printed 48,800 N·m, not the rated 4.2105 MN·m.
+* Table 3 (:func:`studies.table3.mode_rows`): the first ten non-zero frequencies, each within
+  :data:`TABLE3_TOLERANCE` of the paper's "Present" column;
+* Fig. 5 (:func:`studies.fig5.fig5_claims`): the flexible ring against the rigid ring on the same supports and torque;
+  a change counts when it exceeds the harmonic-balance truncation error, measured as the difference of the numbers
+  at H and H/2 harmonics;
+* Fig. 6 (:class:`studies.ring_stress.RingStress`): the midpoint stress level (within a factor :data:`LEVEL_FACTOR`
+  of 366 / 485 MPa), root above pitch, spectra led by f_m and 2 f_m;
+* Figs. 7–9 (:func:`studies.ring_distribution.distribution_claims`) and the 316 µm maximum deformation;
+* Fig. 10 (:func:`studies.thickness.thickness_claims`): γ sweeps per Table 4 support class, a rebuild per γ and
+  support as the thickness study does;
+* Fig. 11 (:func:`studies.pin_error.pin_error_claims`) and Fig. 12
+  (:func:`studies.transmission_error_study.transmission_error_claims`): parameter sweeps of the built models.
 
-Every model here is the default configuration with a set of these departures applied as configuration overrides
-(:data:`DEPARTURES`): the default (none), the paper reading (all four), each departure alone on the default
-("default + d") and the paper reading with each departure undone ("paper − d"). On each the study measures the
-paper's claims (§4):
+Every steady state is the harmonic-balance periodic solution (:class:`components.planetary.steady_state.StageSteadyState`;
+docs/numerics.md, §Frequency-domain steady state): the Fig. 5 differences of the paper reading are of order 1e-3, below
+what the time-domain integration resolves at affordable steps. The model is linear in its mesh forces, which holds
+only while every mesh stays in contact: each run's minimum mesh force over the period is recorded, and a claim whose
+runs lose contact anywhere is reported as not decidable on that model (None), never as reproduced or not.
 
-* Table 3: the first ten non-zero natural frequencies (:func:`studies.stage_modes.stage_modes`) and the ring's
-  largest strain-energy share among them;
-* Fig. 5: the dynamic factors K_v (ring–planet, sun–planet) and the load-sharing coefficient, flexible ring against
-  the rigid ring on the same supports and torque (periodic steady state, :func:`studies.simulation.simulate`), and
-  whether every mesh stays in contact in the steady state (min F > 0: the linear model is valid);
-* Figs. 6–9: the ring's von Mises stress at the midpoints of the pitch line and the tooth root, where the maxima
-  of stress and deformation sit across the face width, the order of tip, pitch and root, the leading harmonics of
-  the midpoint stress spectrum (:mod:`components.planetary.ring_fields`, :mod:`studies.ring_stress`,
-  :func:`studies.ring_distribution.width_profile`).
-
-For each claim it tabulates the verdict on each model and the departure that decides it: the departures that, alone
-on the default, give the paper reading's verdict, and those that, undone on the paper reading, give the default's.
-It also follows the paper reading's numbers over G = Q (the axial and radial orders) within n = 1, to show what the
-truncation itself does, and checks the reduced ring of n = 1 against the full one. To trace a change: the support
-stiffness the ring actually meets, the net force of the five ring meshes on the ring (the only load an n = 1 field
-can carry) and the ring's strain-energy share.
-
-Phase 1 draft: run as ``python -m studies.paper_reading OUT [--quick]``; not yet registered as a study.
+For each claim the departures that decide it: those that, alone on the default, give the paper reading's verdict
+("sufficient"), and those that, undone on the paper reading, give the default's ("necessary"). The paper reading's
+numbers are followed over G = Q within n = 1, and against the full (unreduced) n = 1 ring, to show what the
+truncation itself does.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import platform
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from components.planetary.config import load_stage
-from components.planetary.mode_types import classify_modes
+from components.planetary import PlanetaryModel, SteadyState, load
 from components.planetary.response import MESH_TYPES
-from components.planetary.stage import build_stage
-from components.ring.end_springs import end_spring_measure
-from gearsym import modal_analysis
+from components.planetary.steady_state import StageSteadyState
 from gearsym.results import write_json_atomic, write_text_atomic
-from studies.configurations import configuration_path
+from studies.fig5 import fig5_claims
+from studies.paper_variants import (BUILD_DEPARTURES, DEFAULT_CONFIG, DEPARTURE_TEXT, DEPARTURES, PAPER_CONFIG, Variant,
+                                    variants)
+from studies.pin_error import DIRECTIONS, add_history_numbers, pin_error_claims, pin_numbers
 from studies.printed_torque import PRINTED_TORQUE
 from studies.registry import StudyReport
-from studies.ring_distribution import width_profile
-from studies.ring_stress import amplitude_spectrum, dominant_lines
-from studies.simulation import Simulation, simulate
-from studies.stage_modes import StageModes
-from studies.table3 import PAPER_TABLE3
+from studies.report_text import direction, times
+from studies.ring_distribution import distribution, distribution_claims
+from studies.ring_stress import ring_stress
+from studies.table3 import PAPER_TABLE3, mode_rows
+from studies.thickness import PAPER_SUPPORTS, thickness_claims, thickness_numbers
+from studies.transmission_error_study import LABEL as TE_LABEL
+from studies.transmission_error_study import PARAMETER as TE_PARAMETER
+from studies.transmission_error_study import transmission_error_claims, te_numbers
 
-#: Our default configuration, and the one that follows the print (the default with all of :data:`DEPARTURES`).
-DEFAULT_CONFIG, PAPER_CONFIG = "five_mw", "five_mw_paper_reading"
-#: The four departures of our model from the print, as the overrides that make the default follow the print.
-DEPARTURES: dict[str, dict[str, Any]] = {
-    "waves": {"ring.waves": [1], "ring.families": ["cos"]},
-    "measure": {"ring.support_measure": "printed"},
-    "contact": {"ring_planet.contact": "point"},
-    "torque": {"operating.carrier_torque": PRINTED_TORQUE},
-}
+RINGS = ("rigid", "flexible")
+#: The rated input torque of the default configuration [N·m] (components/planetary/configs/five_mw.toml).
+RATED_TORQUE = -4.2105e6
 #: Seed §4: Fig. 6 maxima [MPa], Fig. 9 maximum deformation [µm].
 PAPER_STRESS_MPA = {"pitch": 366.0, "root": 485.0}
 PAPER_DEFORMATION_UM = 316.0
-#: Resolution: (mesh periods recorded, HHT steps per period, G = Q orders of the convergence in n = 1, accuracy).
-#: The accuracy is that of the mesh forces' dynamic part max|F − F_static| at that step (0.8 % at 1024 steps,
-#: 3.2 % at 512; studies/simulation.py, DEFAULT_STEPS_PER_PERIOD), rounded up: a change of K_v or of the load-sharing
-#: coefficient between two models counts only if it exceeds this fraction of their dynamic part (K − 1).
-FULL = (2, 1024, (3, 4, 5, 6, 8), 0.01)
-QUICK = (1, 512, (3, 4, 5), 0.04)
-#: Table 3 counts as reproduced for an order whose frequency is within this fraction of the paper's "Present".
+#: Table 3 counts as reproduced when every one of the ten frequencies lies within this fraction of the paper's.
 TABLE3_TOLERANCE = 0.10
+#: A stress or deformation level counts as the paper's when within this factor of it (either way).
+LEVEL_FACTOR = 2.0
+#: The stated effect of the contact departure on the midpoint stress (pitch, root), measured in the time domain and
+#: written in components/planetary/configs/five_mw_paper_reading.toml: on the paper reading, and on the default ring.
+STATED_CONTACT_RATIO = {"paper": {"pitch": 1.8, "root": 1.6}, "default": {"pitch": 2.6, "root": 4.6}}
+#: A departure's measured effect "exceeds its stated one" when the ratios differ by more than this fraction.
+STATED_EFFECT_TOLERANCE = 0.10
 
 
 @dataclass(frozen=True)
-class Variant:
-    """A model: the default configuration with the named departures applied."""
+class Resolution:
+    """What a run resolves: harmonics of the steady state, the sweeps' points, the G = Q orders within n = 1.
 
-    name: str
-    departures: tuple[str, ...]
-
-    def overrides(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-        """The configuration overrides of the departures (and ``extra``)."""
-        out: dict[str, Any] = {}
-        for d in self.departures:
-            out.update(DEPARTURES[d])
-        out.update(extra or {})
-        return out
-
-
-def variants() -> list[Variant]:
-    """Default, each departure alone, the paper reading, the paper reading with each departure undone."""
-    names = tuple(DEPARTURES)
-    out = [Variant("default", ())]
-    out += [Variant(f"default + {d}", (d,)) for d in names]
-    out.append(Variant("paper", names))
-    out += [Variant(f"paper − {d}", tuple(n for n in names if n != d)) for d in names]
-    return out
-
-
-# ------------------------------------------------------------------------------ measurements
-def table3_numbers(modes: StageModes) -> dict[str, Any]:
-    """The first ten non-zero frequencies, their types, and the ring's strain-energy share among them."""
-    rows = [r for r in modes.table() if not r["rigid"]][:10]
-    return {"frequencies_hz": [r["frequency_hz"] for r in rows], "types": [r["type"] for r in rows],
-            "ring_strain_share": [r["strain_energy_share"].get("ring", 0.0) for r in rows],
-            "coordinates": modes.model.size}
-
-
-def modes_and_simulation(overrides: Mapping[str, Any], periods: int, steps: int,
-                         reduced: bool = True) -> tuple[StageModes, Simulation]:
-    """The flexible-ring stage of the default configuration with ``overrides``: its modes and its steady state (one build).
-
-    ``reduced`` False: the full Ritz ring (the configuration's cutoff dropped), for rings small enough (n = 1).
+    ``fig10_full_ring``: whether Fig. 10 is swept on the variants with the default (n ≤ 40) ring too (a rebuild of
+    ≈ 12 s per γ and support) or only on the single-wave ones (≈ 2 s); no ``gammas``: Fig. 10 on none.
     """
-    path = configuration_path(DEFAULT_CONFIG)
-    spec = load_stage(path, overrides)
-    if not reduced:
-        spec = replace(spec, ring_table={k: v for k, v in spec.ring_table.items() if k != "cutoff"})
-    stage = build_stage(spec)
-    model = stage.system.assemble()
-    result = modal_analysis(model)
-    types = classify_modes(model, result, stage.central_members, stage.planet_members, spatial=stage.spec.spatial,
-                           elastic=[stage.ring] if hasattr(stage.ring, "harmonic_mass_forms") else [])
-    modes = StageModes(stage, model, result, types)
-    simulation = simulate(path, periods=periods, steps_per_period=steps, built=(stage, model))
-    return modes, simulation
+
+    quick: bool
+    harmonics: int
+    gammas: tuple[float, ...]
+    misalignments: tuple[float, ...]
+    amplitudes: tuple[float, ...]
+    orders: tuple[int, ...]
+    fig10_full_ring: bool
 
 
-def contact_margin(simulation: Simulation) -> dict[str, float]:
-    """min over time and planets of F / F_static per mesh type: > 0 means every mesh stays in contact."""
-    response = simulation.response
-    return {kind: float(response.forces[kind].min() / response.static_force[kind]) for kind in MESH_TYPES}
+FULL = Resolution(False, 256, (1.06, 1.18, 1.30), (0.0, 1e-5, 2e-5, 3e-5, 4e-5, 5e-5),
+                  (0.0, 1.1e-5, 2.2e-5, 3.3e-5, 5e-5), (3, 4, 5, 6, 8), True)
+QUICK = Resolution(True, 128, (1.06, 1.30), (0.0, 5e-5), (0.0, 2.2e-5, 5e-5), (3, 4, 5), False)
 
 
-def ring_net_force(simulation: Simulation) -> dict[str, float]:
-    """The net force of the five ring–planet meshes on the ring, −Σ F_i n_i: static and max dynamic part, over F_static.
+# ------------------------------------------------------------------------------ steady states
+class HarmonicRunner:
+    """Harmonic-balance steady states of one built model (the balance set up once, solved per parameter set)."""
 
-    Returned over the static mesh force: the magnitude of its transverse part (max and mean over time) and its axial
-    part (the helices' thrust, 5 sin β_b when the loads are equal). Only the transverse part and the moments load
-    the n = 1 pattern of the ring: equal mesh forces at equally spaced planets have no transverse resultant.
-    """
-    stage, response = simulation.stage, simulation.response
-    normals = np.array([mesh.normal for mesh in stage.ring_meshes])
-    net = -response.forces["ring_planet"] @ normals / response.static_force["ring_planet"]  # times × 3
-    transverse = np.linalg.norm(net[:, :2], axis=1)
-    return {"transverse_max_over_static": float(transverse.max()), "transverse_mean_over_static": float(transverse.mean()),
-            "axial_mean_over_static": float(net[:, 2].mean())}
+    def __init__(self, model: PlanetaryModel, harmonics: int) -> None:
+        self.model = model
+        self.harmonics = harmonics
+        self.balance = StageSteadyState(model.stage, model.model, harmonics)
 
-
-def stress_numbers(simulation: Simulation) -> dict[str, Any]:
-    """Figs. 6–9 on a flexible-ring simulation: midpoint stresses, their spectra, the width profiles, tip/pitch/root."""
-    fields = simulation.fields
-    times = fields.times
-    step = float(times[1] - times[0])
-    period = 1.0 / simulation.metrics()["mesh_frequency_hz"]
-    per_period = int(round(period / step))
-    out: dict[str, Any] = {}
-    for line in ("pitch", "root", "tip"):
-        stress = fields.midpoint(line)
-        frequencies, amplitude, mean = amplitude_spectrum(stress, step, per_period)
-        lines = dominant_lines(frequencies, amplitude, 1.0 / period, count=3)
-        out[line] = {"max_von_mises_Pa": float(stress.max()), "mean_von_mises_Pa": mean,
-                     "peak_to_peak_Pa": float(stress.max() - stress.min()),
-                     "leading_harmonics": [round(entry["harmonic"]) for entry in lines],
-                     "leading_amplitudes_Pa": [entry["amplitude"] for entry in lines],
-                     "max_deformation_m": float(fields.midpoint(line, "deformation").max())}
-    out["stress_width"] = {line: width_profile(fields.x, fields.von_mises[line].max(axis=0)) for line in ("pitch", "root")}
-    out["deformation_width"] = {line: width_profile(fields.x, fields.deformation[line].max(axis=0))
-                                for line in ("pitch", "tip")}
-    out["max_deformation_m"] = float(max(fields.deformation[line].max() for line in fields.deformation))
-    ring = simulation.stage.ring
-    static = simulation.response.static_force["ring_planet"]
-    out["rim_section_stress_Pa"] = static / (ring.face_width() * ring.thickness())
-    return out
+    def state(self, values: Mapping[str, float]) -> SteadyState:
+        """The steady state at ``values`` as the API's :class:`SteadyState` (one mesh period, method "harmonic")."""
+        values = self.model.checked_values(values)
+        start = time.perf_counter()
+        response, steady = self.balance.solve(values)
+        settings = {"harmonics": self.harmonics, "samples": steady.grid.samples}
+        return SteadyState(self.model.spec, self.model.source, values, self.model.model.name, self.model.model.size,
+                           "harmonic", settings, self.model.mesh_frequency(values), 1, response, self.model.stage,
+                           {"total": time.perf_counter() - start})
 
 
-def support_totals(simulation: Simulation) -> dict[str, float]:
-    """The total translational support stiffnesses [N/m] the ring meets (transverse, axial), from the [ring] table run."""
-    table = simulation.stage.spec.ring_table
-    measure = end_spring_measure(table.get("support_measure", "area"))
-    h = table["inner_radius"] * (table["gamma"] - 1)
-    return {"transverse": float(measure.translational_stiffness(table["support_transverse"], h)),
-            "axial": float(measure.translational_stiffness(table["support_axial"], h))}
+def contact_margin(state: SteadyState) -> float:
+    """min over the period, the planets and both mesh types of F / F̄: > 0 while every mesh stays in contact."""
+    response = state.response
+    return float(min(response.forces[kind].min() / response.static_force[kind] for kind in MESH_TYPES))
 
 
-def fig5_numbers(simulation: Simulation) -> dict[str, Any]:
-    """Dynamic factors, load-sharing coefficients and the contact margin of one simulation."""
-    response = simulation.response
+def gear_metrics(state: SteadyState) -> dict[str, Any]:
+    """Dynamic factors and load sharing per mesh type, their larger load sharing, the contact margin."""
+    response = state.response
     return {"dynamic_factor": dict(response.dynamic_factor), "load_sharing": dict(response.load_sharing),
-            "load_sharing_max": max(response.load_sharing.values()), "contact_margin": contact_margin(simulation),
-            "static_mesh_force_N": dict(response.static_force)}
+            "load_sharing_coefficient": max(response.load_sharing.values()), "contact_margin": contact_margin(state)}
 
 
-def measure_variant(variant: Variant, resolution: tuple, rigid_cache: dict) -> dict[str, Any]:
-    """Every number of one model (flexible ring), with the rigid ring on the same supports and torque beside it."""
-    periods, steps, _, accuracy = resolution
+def fig5_numbers(runners: Mapping[str, HarmonicRunner], coarse: Mapping[str, HarmonicRunner],
+                 values: Mapping[str, float]) -> dict[str, Any]:
+    """Both rings' gear metrics at ``values`` and the truncation error: the largest change of K_v or the
+    load-sharing coefficient from H/2 to H harmonics (an upper estimate of the error at H)."""
+    metrics = {ring: gear_metrics(runners[ring].state(values)) for ring in RINGS}
+    error = 0.0
+    for ring in RINGS:
+        half = gear_metrics(coarse[ring].state(values))
+        for key in ("dynamic_factor", "load_sharing"):
+            error = max(error, *(abs(half[key][k] - metrics[ring][key][k]) for k in MESH_TYPES))
+    return {"metrics": metrics, "truncation_error": error,
+            "contact_margin": min(m["contact_margin"] for m in metrics.values())}
+
+
+def ring_numbers(state: SteadyState, quick: bool) -> dict[str, Any]:
+    """Figs. 6–9 on a flexible-ring steady state: the midpoint stress and its spectrum, the width and surface numbers."""
+    _, _, numbers = distribution(state, quick)
+    return {"stress": ring_stress(state).numbers(), "distribution": numbers, "contact_margin": contact_margin(state)}
+
+
+# ------------------------------------------------------------------------------ sweeps (Figs. 10–12)
+def parameter_sweep(runners: Mapping[str, HarmonicRunner], values: Mapping[str, float], parameters: Mapping[str, str],
+                    errors: Sequence[float]) -> list[dict[str, Any]]:
+    """Rows (ring, label, error, load-sharing coefficient, history) with ``parameters[label]`` = error, as
+    :func:`studies.pin_error.pin_numbers` reads them; each row's contact margin beside."""
+    rows = []
+    for ring in RINGS:
+        for label, parameter in parameters.items():
+            for error in errors:
+                state = runners[ring].state({**values, parameter: float(error)})
+                rows.append({"ring": ring, "label": label, "error_m": float(error),
+                             "load_sharing_coefficient": max(state.response.load_sharing.values()),
+                             "load_sharing_history": {"ring_planet": state.response.load_sharing_history("ring_planet")},
+                             "contact_margin": contact_margin(state)})
+    add_history_numbers(rows)
+    for r in rows:
+        del r["load_sharing_history"]
+    return rows
+
+
+def thickness_rows(variant: Variant, values: Mapping[str, float], gammas: Sequence[float],
+                   harmonics: int) -> list[dict[str, Any]]:
+    """Rows (support, γ, ring, coefficient, contact margin) of Fig. 10 on ``variant``: a build per (γ, support, ring)."""
+    rows = []
+    for ring in RINGS:
+        for support, (transverse, axial) in PAPER_SUPPORTS.items():
+            for gamma in gammas:
+                extra = {"ring.gamma": float(gamma), "ring.support_transverse": transverse, "ring.support_axial": axial}
+                model = load(DEFAULT_CONFIG, variant.overrides(extra), ring=ring)
+                state = HarmonicRunner(model, harmonics).state(values)
+                rows.append({"support": support, "gamma": float(gamma), "ring": ring,
+                             "load_sharing_coefficient": max(state.response.load_sharing.values()),
+                             "contact_margin": contact_margin(state)})
+    return rows
+
+
+def sweep_numbers(variant: Variant, runners: Mapping[str, HarmonicRunner], resolution: Resolution) -> dict[str, Any]:
+    """Figs. 10–12 on one variant: the rows and each study's numbers (Fig. 10 None where the resolution skips it)."""
+    values = variant.values
+    pin = parameter_sweep(runners, values, DIRECTIONS, resolution.misalignments)
+    te = parameter_sweep(runners, values, {TE_LABEL: TE_PARAMETER}, resolution.amplitudes)
+    out: dict[str, Any] = {"pin_error": {"rows": pin, "numbers": pin_numbers(pin)},
+                           "transmission_error": {"rows": te, "numbers": te_numbers(te)}}
+    if resolution.gammas and (variant.single_wave or resolution.fig10_full_ring):
+        rows = thickness_rows(variant, values, resolution.gammas, resolution.harmonics)
+        out["thickness"] = {"rows": rows, "numbers": thickness_numbers(rows)}
+    else:
+        out["thickness"] = None
+    return out
+
+
+# ------------------------------------------------------------------------------ one model
+def measure_variant(variant: Variant, runners: Mapping[str, HarmonicRunner], coarse: Mapping[str, HarmonicRunner],
+                    resolution: Resolution) -> dict[str, Any]:
+    """Every number of one variant on its built models (``runners``: per ring, at H; ``coarse``: at H/2)."""
     start = time.perf_counter()
-    overrides = variant.overrides()
-    data: dict[str, Any] = {"departures": list(variant.departures), "overrides": overrides, "accuracy": accuracy}
-    modes, flexible = modes_and_simulation(overrides, periods, steps)
-    data["table3"] = table3_numbers(modes)
-    data["support_totals_N_per_m"] = support_totals(flexible)
-    data["flexible"] = fig5_numbers(flexible)
-    data["ring_net_force"] = ring_net_force(flexible)
-    data["stress"] = stress_numbers(flexible)
-    key = tuple(sorted((k, str(v)) for k, v in overrides.items() if k in ("ring.support_measure", "operating.carrier_torque")))
-    if key not in rigid_cache:  # the rigid ring depends only on the supports and the torque
-        rigid = simulate(configuration_path(DEFAULT_CONFIG), ring="rigid", overrides=overrides, periods=periods,
-                         steps_per_period=steps)
-        rigid_cache[key] = fig5_numbers(rigid)
-    data["rigid"] = rigid_cache[key]
+    values = variant.values
+    flexible = runners["flexible"]
+    modes = flexible.model.modes(values)
+    groups, shares = modes.modes.group_share("strain")
+    elastic = ~modes.modes.rigid
+    ring_share = shares[elastic][:10, groups.index("ring")] if "ring" in groups else np.zeros(10)
+    data = {"departures": list(variant.departures), "overrides": variant.overrides(), "values": values,
+            "coordinates": flexible.model.model.size,
+            "table3": mode_rows(modes, 10), "ring_strain_share_max": float(np.nanmax(ring_share)),
+            "fig5": fig5_numbers(runners, coarse, values),
+            "ring": ring_numbers(flexible.state(values), resolution.quick),
+            **sweep_numbers(variant, runners, resolution)}
     data["seconds"] = time.perf_counter() - start
     return data
 
 
-def convergence(resolution: tuple) -> list[dict[str, Any]]:
-    """The paper reading's numbers over G = Q within n = 1, and at G = Q = 4 with the full (unreduced) ring."""
-    periods, steps, orders, _ = resolution
-    paper = Variant("paper", tuple(DEPARTURES))
-    rows = []
-    for order, reduced in [(g, True) for g in orders] + [(4, False)]:
-        start = time.perf_counter()
-        extra = {"ring.axial_order": order, "ring.radial_order": order}
-        modes, simulation = modes_and_simulation(paper.overrides(extra), periods, steps, reduced)
-        stress = stress_numbers(simulation)
-        rows.append({"order": order, "reduced": reduced, "table3_hz": table3_numbers(modes)["frequencies_hz"],
-                     "fig5": fig5_numbers(simulation),
-                     "stress_MPa": {line: stress[line]["max_von_mises_Pa"] / 1e6 for line in ("pitch", "root", "tip")},
-                     "max_deformation_um": stress["max_deformation_m"] * 1e6,
-                     "ring_coordinates": len(simulation.stage.ring.coordinates),
-                     "seconds": time.perf_counter() - start})
-    return rows
+def build_runners(build: tuple[str, ...], harmonics: int) -> tuple[dict[str, HarmonicRunner], dict[str, HarmonicRunner]]:
+    """The rigid and flexible models of the build departures ``build``, with runners at H and H/2 harmonics."""
+    overrides = Variant("build", build).overrides()
+    models = {ring: load(DEFAULT_CONFIG, overrides, ring=ring) for ring in RINGS}
+    return ({ring: HarmonicRunner(m, harmonics) for ring, m in models.items()},
+            {ring: HarmonicRunner(m, harmonics // 2) for ring, m in models.items()})
 
 
-# ------------------------------------------------------------------------------ claims
-def _largest_two(entry: dict) -> list[int]:
-    return sorted(entry["leading_harmonics"][:2])
+def measure_all(resolution: Resolution, progress: bool = True) -> dict[str, dict[str, Any]]:
+    """Every variant's numbers, the models built once per set of build departures (the torque is a value)."""
+    groups: dict[tuple[str, ...], list[Variant]] = {}
+    for v in variants():
+        groups.setdefault(v.build, []).append(v)
+    results = {}
+    for build, members in groups.items():
+        runners, coarse = build_runners(build, resolution.harmonics)
+        for v in members:
+            results[v.name] = measure_variant(v, runners, coarse, resolution)
+            if progress:
+                print(f"{v.name}: {results[v.name]['seconds']:.0f} s", flush=True)
+    return {v.name: results[v.name] for v in variants()}
 
 
-def change(data: Mapping[str, Any], quantity: str) -> int:
-    """−1, 0 or +1: how the flexible ring changes ``quantity`` against the rigid one, beyond the run's accuracy.
-
-    ``quantity``: "ring_planet" or "sun_planet" (the dynamic factor) or "load_sharing" (the coefficient, both sides).
-    """
-    def value(ring: str) -> float:
-        numbers = data[ring]
-        return numbers["load_sharing_max"] if quantity == "load_sharing" else numbers["dynamic_factor"][quantity]
-
-    rigid, flexible = value("rigid"), value("flexible")
-    tolerance = data["accuracy"] * max(rigid - 1.0, flexible - 1.0)
-    return 0 if abs(flexible - rigid) <= tolerance else int(np.sign(flexible - rigid))
+# ------------------------------------------------------------------------------ the claims
+def _table3_hits(data: Mapping[str, Any]) -> int:
+    return sum(abs(r["frequency_hz"] / p[0] - 1) <= TABLE3_TOLERANCE for r, p in zip(data["table3"], PAPER_TABLE3))
 
 
-#: claim → (the paper's statement, the verdict on a model's numbers, the number shown).
-CLAIMS: dict[str, tuple[str, Any, Any]] = {
-    "table3": ("Table 3: first ten frequencies 27 … 237 Hz (present)",
-               lambda d: all(abs(f / p[0] - 1) <= TABLE3_TOLERANCE for f, p in zip(d["table3"]["frequencies_hz"], PAPER_TABLE3)),
-               lambda d: f"{sum(abs(f / p[0] - 1) <= TABLE3_TOLERANCE for f, p in zip(d['table3']['frequencies_hz'], PAPER_TABLE3))}/10 "
-                         f"within 10 %"),
-    "kv_ring_planet": ("Fig. 5: the flexible ring lowers K_v ring–planet (1.045 → 1.020)",
-                       lambda d: change(d, "ring_planet") < 0,
-                       lambda d: f"{d['rigid']['dynamic_factor']['ring_planet']:.4f} → {d['flexible']['dynamic_factor']['ring_planet']:.4f}"),
-    "kv_sun_planet": ("Fig. 5: K_v sun–planet slightly increases",
-                      lambda d: change(d, "sun_planet") > 0,
-                      lambda d: f"{d['rigid']['dynamic_factor']['sun_planet']:.4f} → {d['flexible']['dynamic_factor']['sun_planet']:.4f}"),
-    "load_sharing": ("Fig. 5: the flexible ring lowers the load-sharing coefficient (1.029 → 1.0129)",
-                     lambda d: change(d, "load_sharing") < 0,
-                     lambda d: f"{d['rigid']['load_sharing_max']:.4f} → {d['flexible']['load_sharing_max']:.4f}"),
-    "stress_level": ("Fig. 6: 366 MPa (pitch) and 485 MPa (root) at the midpoints",
-                     lambda d: all(0.5 <= d["stress"][k]["max_von_mises_Pa"] / 1e6 / v <= 2 for k, v in PAPER_STRESS_MPA.items()),
-                     lambda d: f"{d['stress']['pitch']['max_von_mises_Pa'] / 1e6:.4g} / {d['stress']['root']['max_von_mises_Pa'] / 1e6:.4g} MPa"),
-    "root_above_pitch": ("Fig. 6: root stress above pitch stress",
-                         lambda d: d["stress"]["root"]["max_von_mises_Pa"] > d["stress"]["pitch"]["max_von_mises_Pa"],
-                         lambda d: f"root/pitch {d['stress']['root']['max_von_mises_Pa'] / d['stress']['pitch']['max_von_mises_Pa']:.3f}"),
-    "spectrum": ("Fig. 6: spectra led by f_m and 2 f_m",
-                 lambda d: all(_largest_two(d["stress"][k]) == [1, 2] for k in ("pitch", "root")),
-                 lambda d: f"pitch {d['stress']['pitch']['leading_harmonics'][:2]}, root {d['stress']['root']['leading_harmonics'][:2]}"),
-    "stress_mid_width": ("Fig. 7: stress largest at mid-width, falling symmetrically to the ends",
-                         lambda d: all(d["stress"]["stress_width"][k]["peaks_mid_symmetric"] for k in ("pitch", "root")),
-                         lambda d: "max at x/B = " + " / ".join(f"{d['stress']['stress_width'][k]['x_of_max_over_B']:.2f}" for k in ("pitch", "root"))),
-    "deformation_ends": ("Fig. 8: deformation largest at both ends of the face width",
-                         lambda d: all(abs(d["stress"]["deformation_width"][k]["x_of_max_over_B"] - 0.5) > 0.4 for k in ("pitch", "tip")),
-                         lambda d: "max at x/B = " + " / ".join(f"{d['stress']['deformation_width'][k]['x_of_max_over_B']:.2f}" for k in ("pitch", "tip"))),
-    "stress_tip_to_root": ("Fig. 9: stress grows from the tooth tip to the root",
-                           lambda d: d["stress"]["tip"]["max_von_mises_Pa"] < d["stress"]["pitch"]["max_von_mises_Pa"] < d["stress"]["root"]["max_von_mises_Pa"],
-                           lambda d: "tip / pitch / root " + " / ".join(f"{d['stress'][k]['max_von_mises_Pa'] / 1e6:.3g}" for k in ("tip", "pitch", "root")) + " MPa"),
-    "deformation_root_to_tip": ("Fig. 9: deformation grows from the root to the tip",
-                                lambda d: d["stress"]["root"]["max_deformation_m"] < d["stress"]["pitch"]["max_deformation_m"] < d["stress"]["tip"]["max_deformation_m"],
-                                lambda d: "root / pitch / tip " + " / ".join(f"{d['stress'][k]['max_deformation_m'] * 1e6:.4g}" for k in ("root", "pitch", "tip")) + " µm"),
-    "deformation_level": ("Fig. 9: maximum deformation 316 µm",
-                          lambda d: 0.5 <= d["stress"]["max_deformation_m"] * 1e6 / PAPER_DEFORMATION_UM <= 2,
-                          lambda d: f"{d['stress']['max_deformation_m'] * 1e6:.3g} µm"),
+def _within(value: float, reference: float) -> bool:
+    return 1 / LEVEL_FACTOR <= value / reference <= LEVEL_FACTOR
+
+
+def _in_contact(*margins: float) -> bool:
+    return min(margins) > 0
+
+
+def claim_verdicts(data: Mapping[str, Any]) -> dict[str, bool | None]:
+    """Every claim's verdict on one variant's numbers: True, False, or None where its runs lose contact (or Fig. 10
+    was not run at this resolution)."""
+    fig5, ring = data["fig5"], data["ring"]
+    stress, dist = ring["stress"], ring["distribution"]
+    f5 = fig5_claims(fig5["metrics"], fig5["truncation_error"]) if _in_contact(fig5["contact_margin"]) else None
+    ok_ring = _in_contact(ring["contact_margin"])
+    d = distribution_claims(dist) if ok_ring else None
+    out: dict[str, bool | None] = {"table3": _table3_hits(data) == len(PAPER_TABLE3)}
+    for claim in ("ring_planet_lowered", "sun_planet_rises_slightly", "load_sharing_lowered"):
+        out[f"fig5_{claim}"] = None if f5 is None else f5[claim]
+    out["fig6_stress_level"] = (all(_within(stress[k]["max_von_mises_Pa"] / 1e6, v) for k, v in PAPER_STRESS_MPA.items())
+                                if ok_ring else None)
+    out["fig6_root_above_pitch"] = stress["root_exceeds_pitch"] if ok_ring else None
+    out["fig6_spectra_fm_2fm"] = stress["spectra_dominated_by_fm_and_2fm"] if ok_ring else None
+    for claim in ("stress_peaks_mid_width", "deformation_largest_at_ends", "stress_grows_tip_to_root",
+                  "deformation_grows_root_to_tip"):
+        out[f"fig7_9_{claim}"] = None if d is None else d[claim]
+    out["fig9_deformation_level"] = (_within(dist["surface"]["max_deformation_m"] * 1e6, PAPER_DEFORMATION_UM)
+                                     if ok_ring else None)
+    sweeps = {"fig10": ("thickness", thickness_claims), "fig11": ("pin_error", pin_error_claims),
+              "fig12": ("transmission_error", transmission_error_claims)}
+    for figure, (key, claims) in sweeps.items():
+        entry = data[key]
+        verdicts = claims(entry["numbers"]) if entry is not None else None
+        valid = entry is not None and _in_contact(*(r["contact_margin"] for r in entry["rows"]))
+        for claim, holds in (verdicts or {}).items():
+            out[f"{figure}_{claim}"] = bool(holds) if valid else None
+        if verdicts is None:
+            out.update({k: None for k in CLAIMS if k.startswith(figure)})
+    return out
+
+
+#: claim → the paper's statement (seed §4 and its conclusions).
+CLAIMS: dict[str, str] = {
+    "table3": "Table 3: first ten frequencies 27 … 237 Hz (present)",
+    "fig5_ring_planet_lowered": "Fig. 5: the flexible ring lowers K_v ring–planet (1.045 → 1.020)",
+    "fig5_sun_planet_rises_slightly": "Fig. 5: K_v sun–planet rises slightly",
+    "fig5_load_sharing_lowered": "Fig. 5: the flexible ring lowers the load-sharing coefficient (1.029 → 1.0129)",
+    "fig6_stress_level": "Fig. 6: 366 MPa (pitch) and 485 MPa (root) at the midpoints",
+    "fig6_root_above_pitch": "Fig. 6: root stress above pitch stress",
+    "fig6_spectra_fm_2fm": "Fig. 6: spectra led by f_m and 2 f_m",
+    "fig7_9_stress_peaks_mid_width": "Fig. 7: stress peaks at mid-width, falling symmetrically to the ends",
+    "fig7_9_deformation_largest_at_ends": "Fig. 8: deformation largest at both ends of the face",
+    "fig7_9_stress_grows_tip_to_root": "Fig. 9: stress grows from the tooth tip to the root",
+    "fig7_9_deformation_grows_root_to_tip": "Fig. 9: deformation grows from the root to the tip",
+    "fig9_deformation_level": "Fig. 9: maximum deformation 316 µm",
+    "fig10_stiff_supports_flat": "Fig. 10: on medium and high supports the coefficient hardly changes with γ",
+    "fig10_low_support_falls_rapidly": "Fig. 10: on low supports the coefficient falls rapidly with γ",
+    "fig11_raises_radial": "Fig. 11: radial pin misalignment raises the coefficient",
+    "fig11_raises_tangential": "Fig. 11: tangential pin misalignment raises the coefficient",
+    "fig11_raises_axial": "Fig. 11: axial pin misalignment raises the coefficient",
+    "fig11_tangential_largest": "Fig. 11: the tangential misalignment matters most",
+    "fig11_flexible_lower_everywhere": "Fig. 11: the flexible ring's coefficient is the lower everywhere",
+    "fig11_dynamic_grows": "Fig. 11: the dynamic coefficient grows with tangential misalignment",
+    "fig11_dynamic_amplitude_increases": "Fig. 11: its amplitude increases",
+    "fig12_v_shaped_rigid": "Fig. 12: lowest at 0.022 mm, rising on both sides (rigid ring)",
+    "fig12_v_shaped_flexible": "Fig. 12: lowest at 0.022 mm, rising on both sides (flexible ring)",
+    "fig12_flexible_less_sensitive": "Fig. 12: the flexible ring is less sensitive to the error",
 }
 
 
-def deciding_departures(claim: str, results: Mapping[str, dict]) -> dict[str, Any]:
-    """The verdicts on every model and the departures that decide the claim (module docstring)."""
-    verdict = CLAIMS[claim][1]
-    verdicts = {name: bool(verdict(data)) for name, data in results.items()}
+def shown(claim: str, data: Mapping[str, Any]) -> str:
+    """The number behind ``claim`` on one variant, in words for the table."""
+    fig5, stress, dist = data["fig5"]["metrics"], data["ring"]["stress"], data["ring"]["distribution"]
+    if claim == "table3":
+        return f"{_table3_hits(data)}/10 within {100 * TABLE3_TOLERANCE:.0f} %"
+    if claim.startswith("fig5"):
+        key = {"fig5_ring_planet_lowered": ("dynamic_factor", "ring_planet"),
+               "fig5_sun_planet_rises_slightly": ("dynamic_factor", "sun_planet")}.get(claim)
+        value = (lambda r: fig5[r][key[0]][key[1]]) if key else (lambda r: fig5[r]["load_sharing_coefficient"])
+        return f"{value('rigid'):.5f} → {value('flexible'):.5f}"
+    if claim.startswith("fig6"):
+        if claim == "fig6_spectra_fm_2fm":
+            return "harmonics " + ", ".join(f"{k} {[round(l['harmonic']) for l in stress[k]['lines'][:2]]}" for k in ("pitch", "root"))
+        return " / ".join(f"{stress[k]['max_von_mises_Pa'] / 1e6:.3g}" for k in ("pitch", "root")) + " MPa (pitch / root)"
+    if claim == "fig9_deformation_level":
+        return f"{dist['surface']['max_deformation_m'] * 1e6:.3g} µm"
+    if claim.startswith("fig7_9"):
+        mid, mid_u = dist["midpoint_max_von_mises_Pa"], dist["midpoint_max_deformation_m"]
+        if "stress_peaks" in claim:
+            return "max at x/B " + " / ".join(f"{dist['stress_along_width'][k]['x_of_max_over_B']:.2f}" for k in ("pitch", "root", "tip"))
+        if "ends" in claim:
+            return "max at x/B " + " / ".join(f"{dist['deformation_along_width'][k]['x_of_max_over_B']:.2f}" for k in ("pitch", "tip"))
+        if "stress_grows" in claim:
+            return "tip / pitch / root " + " / ".join(f"{mid[k] / 1e6:.3g}" for k in ("tip", "pitch", "root")) + " MPa"
+        return "root / pitch / tip " + " / ".join(f"{mid_u[k] * 1e6:.3g}" for k in ("root", "pitch", "tip")) + " µm"
+    if claim.startswith("fig10"):
+        if data["thickness"] is None:
+            return "not run"
+        flex = data["thickness"]["numbers"]["flexible"]
+        return "spread " + " / ".join(f"{flex[s]['spread']:.4f}" for s in PAPER_SUPPORTS) + " (low / medium / high)"
+    if claim.startswith("fig11"):
+        n = data["pin_error"]["numbers"]
+        return "rise " + " / ".join(f"{n['flexible'][d]['rise']:.4f}" for d in DIRECTIONS) + " (flexible: r / t / a)"
+    n = data["transmission_error"]["numbers"]
+    return (f"min at {n['rigid']['minimum_at_m'] * 1e3:.3f} / {n['flexible']['minimum_at_m'] * 1e3:.3f} mm, range "
+            f"{n['rigid']['range']:.4f} / {n['flexible']['range']:.4f} (rigid / flexible)")
+
+
+def deciding_departures(verdicts: Mapping[str, bool | None]) -> dict[str, Any]:
+    """The paper reading's and the default's verdicts and the departures that decide a claim (module docstring)."""
     paper, default = verdicts["paper"], verdicts["default"]
-    out = {"verdicts": verdicts, "paper": paper, "default": default, "sufficient": [], "necessary": []}
-    if paper != default:
+    out = {"verdicts": dict(verdicts), "paper": paper, "default": default, "sufficient": [], "necessary": []}
+    if paper is not None and default is not None and paper != default:
         out["sufficient"] = [d for d in DEPARTURES if verdicts[f"default + {d}"] == paper]
         out["necessary"] = [d for d in DEPARTURES if verdicts[f"paper − {d}"] == default]
     return out
 
 
+def claim_table(results: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """claim → its statement, the numbers shown on the paper reading and the default, verdicts and deciding departures."""
+    verdicts = {name: claim_verdicts(data) for name, data in results.items()}
+    table = {}
+    for claim, statement in CLAIMS.items():
+        entry = deciding_departures({name: v[claim] for name, v in verdicts.items()})
+        entry.update({"statement": statement, "paper_number": shown(claim, results["paper"]),
+                      "default_number": shown(claim, results["default"]),
+                      "reproduced_on": [name for name, v in verdicts.items() if v[claim]]})
+        table[claim] = entry
+    return table
+
+
+# ------------------------------------------------------------------------------ convergence within n = 1
+def convergence(resolution: Resolution) -> list[dict[str, Any]]:
+    """The paper reading's numbers over G = Q within n = 1, and at G = Q = 4 with the full (unreduced) ring."""
+    paper = Variant("paper", DEPARTURES)
+    rows = []
+    for order, reduced in [(g, True) for g in resolution.orders] + [(4, False)]:
+        start = time.perf_counter()
+        extra = {"ring.axial_order": order, "ring.radial_order": order, **({} if reduced else {"ring.cutoff": None})}
+        model = load(DEFAULT_CONFIG, paper.overrides(extra), ring="flexible")
+        state = HarmonicRunner(model, resolution.harmonics).state(paper.values)
+        stress = ring_stress(state).numbers()
+        surface = distribution(state, resolution.quick)[2]["surface"]
+        rows.append({"order": order, "reduced": reduced, "coordinates": model.model.size,
+                     "frequencies_hz": [r["frequency_hz"] for r in mode_rows(model.modes(paper.values), 10)],
+                     **gear_metrics(state),
+                     "stress_MPa": {k: stress[k]["max_von_mises_Pa"] / 1e6 for k in ("pitch", "root", "tip")},
+                     "max_deformation_um": surface["max_deformation_m"] * 1e6,
+                     "seconds": time.perf_counter() - start})
+    return rows
+
+
+# ------------------------------------------------------------------------------ what a departure does
+def departure_effects(results: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
+    """Per departure, on the default (default + d against default) and on the paper reading (paper against
+    paper − d): the ratios of the midpoint stress maxima, of their means and peak-to-peaks (the static and the
+    dynamic part of the load path), of the maximum deformation, and the ring's largest modal strain share."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for d in DEPARTURES:
+        out[d] = {}
+        for base, (with_d, without) in {"default": (f"default + {d}", "default"), "paper": ("paper", f"paper − {d}")}.items():
+            a, b = results[with_d], results[without]
+            sa, sb = a["ring"]["stress"], b["ring"]["stress"]
+            entry = {}
+            for line in ("pitch", "root"):
+                entry[f"{line}_max_ratio"] = sa[line]["max_von_mises_Pa"] / sb[line]["max_von_mises_Pa"]
+                entry[f"{line}_mean_ratio"] = sa[line]["mean_von_mises_Pa"] / sb[line]["mean_von_mises_Pa"]
+                entry[f"{line}_peak_to_peak_ratio"] = sa[line]["peak_to_peak_Pa"] / sb[line]["peak_to_peak_Pa"]
+            entry["deformation_ratio"] = (a["ring"]["distribution"]["surface"]["max_deformation_m"]
+                                          / b["ring"]["distribution"]["surface"]["max_deformation_m"])
+            entry["ring_strain_share"] = (b["ring_strain_share_max"], a["ring_strain_share_max"])
+            out[d][base] = entry
+    return out
+
+
+def stated_stress_ratio(departure: str, base: str) -> dict[str, float] | None:
+    """The departure's stated effect on the midpoint stress maxima (pitch, root), or None where none is stated:
+    the torque scales the static load by 48,800 / 4.2105e6; the contact's measured ratios (:data:`STATED_CONTACT_RATIO`)."""
+    if departure == "torque":
+        ratio = PRINTED_TORQUE / RATED_TORQUE
+        return {"pitch": ratio, "root": ratio}
+    if departure == "contact":
+        return STATED_CONTACT_RATIO[base]
+    return None
+
+
+def effect_sentences(effects: Mapping[str, Mapping[str, Mapping[str, float]]]) -> list[str]:
+    """A sentence for every departure whose measured stress ratio departs from its stated one, with the load path."""
+    out = []
+    for d, bases in effects.items():
+        for base, e in bases.items():
+            stated = stated_stress_ratio(d, base)
+            if stated is None:
+                continue
+            off = [line for line in ("pitch", "root")
+                   if abs(e[f"{line}_max_ratio"] / stated[line] - 1) > STATED_EFFECT_TOLERANCE]
+            if not off:
+                continue
+            line = off[0]
+            text = (f"* **{d}** on the {'default' if base == 'default' else 'paper reading'}: the {line} midpoint stress "
+                    f"changes by ×{e[f'{line}_max_ratio']:.3g}, stated ×{stated[line]:.3g}. Its time mean changes by "
+                    f"×{e[f'{line}_mean_ratio']:.3g} and its peak-to-peak by ×{e[f'{line}_peak_to_peak_ratio']:.3g}")
+            if d == "torque":
+                text += (": the static part follows the torque, the dynamic part, driven by the torque-independent "
+                         "transmission error, does not"
+                         + (", and at the printed torque it is the larger part of the maximum."
+                            if e[f"{line}_peak_to_peak_ratio"] > e[f"{line}_mean_ratio"] else "."))
+            else:
+                share = e["ring_strain_share"]
+                text += (f"; the ring's largest modal strain share {direction(share[1] - share[0], 1e-3)} "
+                         f"({share[0]:.3f} → {share[1]:.3f}).")
+            out.append(text)
+    return out
+
+
 # ------------------------------------------------------------------------------ report
-def _yes(value: bool) -> str:
-    return "reproduced" if value else "not reproduced"
+def _word(value: bool | None) -> str:
+    return "not decidable (contact lost or not run)" if value is None else "reproduced" if value else "not reproduced"
 
 
-def summary(results: Mapping[str, dict], rows: Sequence[dict], decided: Mapping[str, dict], seconds: float,
-            quick: bool) -> str:
-    """The markdown report: the claim table, the numbers per model, the convergence in G = Q."""
-    paper, default = results["paper"], results["default"]
-    md = ["# The seed paper's claims on its own reading of the model (draft)", "",
-          f"{'Quick' if quick else 'Full'} resolution. Models: the default configuration with the departures "
-          f"{', '.join(DEPARTURES)} applied as overrides (`default + d`: one departure; `paper − d`: all but d).", "",
+def summary(results: Mapping[str, Mapping[str, Any]], table: Mapping[str, Mapping[str, Any]], rows: Sequence[Mapping[str, Any]],
+            effects: Mapping[str, Any], resolution: Resolution, seconds: float) -> str:
+    """The markdown report: the claim table, the numbers per model, the convergence within n = 1, the departures."""
+    md = ["# The seed paper's claims on its own reading of the model", "",
+          f"{'Quick' if resolution.quick else 'Full'} run: harmonic-balance steady state in {resolution.harmonics} harmonics "
+          f"(the Fig. 5 change counts beyond the H/2 → H difference); models: the default `{DEFAULT_CONFIG}` with the "
+          f"departures as overrides (`default + d`: one; `paper − d`: all but d; `paper` = `{PAPER_CONFIG}`).", "",
+          "Departures: " + "; ".join(f"**{d}** — {DEPARTURE_TEXT[d]}" for d in DEPARTURES) + ".", "",
           "## Claim by claim", "",
-          "| claim | paper reading | default | decided by (alone on the default / undone on the paper reading) | "
-          "reproduced on |",
+          "| claim | paper reading | default | decided by (sufficient alone / necessary in the reading) | reproduced on |",
           "|:---|:---|:---|:---|:---|"]
-    for claim, (statement, _, shown) in CLAIMS.items():
-        entry = decided[claim]
-        if entry["paper"] == entry["default"]:
-            decision = "none: the same verdict on both"
+    for entry in table.values():
+        if entry["paper"] is None or entry["default"] is None or entry["paper"] == entry["default"]:
+            decision = "—: the same verdict on both" if entry["paper"] == entry["default"] else "—"
         else:
-            decision = f"{', '.join(entry['sufficient']) or '—'} / {', '.join(entry['necessary']) or '—'}"
-        where = [name for name, ok in entry["verdicts"].items() if ok]
-        md.append(f"| {statement} | {_yes(entry['paper'])}: {shown(paper)} | {_yes(entry['default'])}: {shown(default)} | "
-                  f"{decision} | {', '.join(where) or 'none'} |")
+            decision = f"{', '.join(entry['sufficient']) or 'none alone'} / {', '.join(entry['necessary']) or 'none alone'}"
+        md.append(f"| {entry['statement']} | {_word(entry['paper'])}: {entry['paper_number']} | "
+                  f"{_word(entry['default'])}: {entry['default_number']} | {decision} | "
+                  f"{', '.join(entry['reproduced_on']) or 'none'} |")
+    paper_yes = [e["statement"] for e in table.values() if e["paper"]]
+    default_yes = [e["statement"] for e in table.values() if e["default"]]
+    md += ["", f"The paper reading reproduces {len(paper_yes)} of the {len(table)} claims, the default "
+           f"{len(default_yes)}; reproduced by the paper reading and not by the default: "
+           + ("; ".join(e["statement"] for e in table.values() if e["paper"] and not e["default"]) or "none") + "."]
     md += ["", "## Numbers per model", "",
-           "| model | K_t, K_a met [N/m] | f₁…f₃ [Hz] | ring strain share (max, first ten) | K_v rp rigid → flex | "
-           "K_v sp rigid → flex | LS rigid → flex | min F/F_static (flex) | σ pitch / root [kPa] | leading harmonics pitch, root | "
-           "max transverse net ring force / F_static | s |",
-           "|:---|:---|:---|---:|:---|:---|:---|:---|:---|:---|---:|---:|"]
+           "| model | coordinates | f₁…f₃ [Hz] | ring strain share (max, first ten) | K_v rp rigid → flex | K_v sp rigid → flex | "
+           "LS rigid → flex | H/2 → H | min F/F̄ | σ pitch / root [MPa] | max \\|u\\| [µm] | s |",
+           "|:---|---:|:---|---:|:---|:---|:---|---:|---:|:---|---:|---:|"]
     for name, d in results.items():
-        s, t = d["stress"], d["table3"]
+        m, s = d["fig5"]["metrics"], d["ring"]["stress"]
+        lowest = ", ".join(f"{r['frequency_hz']:.1f}" for r in d["table3"][:3])
         md.append(
-            f"| {name} | {d['support_totals_N_per_m']['transverse']:.3g}, {d['support_totals_N_per_m']['axial']:.3g} | "
-            f"{', '.join(f'{f:.1f}' for f in t['frequencies_hz'][:3])} | {max(t['ring_strain_share']):.3f} | "
-            f"{d['rigid']['dynamic_factor']['ring_planet']:.4f} → {d['flexible']['dynamic_factor']['ring_planet']:.4f} | "
-            f"{d['rigid']['dynamic_factor']['sun_planet']:.4f} → {d['flexible']['dynamic_factor']['sun_planet']:.4f} | "
-            f"{d['rigid']['load_sharing_max']:.4f} → {d['flexible']['load_sharing_max']:.4f} | "
-            f"{min(d['flexible']['contact_margin'].values()):.3f} | "
-            f"{s['pitch']['max_von_mises_Pa'] / 1e3:.4g} / {s['root']['max_von_mises_Pa'] / 1e3:.4g} | "
-            f"{s['pitch']['leading_harmonics']}, {s['root']['leading_harmonics']} | "
-            f"{d['ring_net_force']['transverse_max_over_static']:.3g} | {d['seconds']:.0f} |")
-    md += ["", "Table 3, first ten non-zero frequencies [Hz]:", "",
-           "| order | paper (present) | " + " | ".join(results) + " |", "|---:|---:|" + "---:|" * len(results)]
-    for k in range(10):
-        md.append(f"| {k + 1} | {PAPER_TABLE3[k][0]} | "
-                  + " | ".join(f"{d['table3']['frequencies_hz'][k]:.1f}" for d in results.values()) + " |")
-    md += ["", "## The paper reading over G = Q (n = 1)", "",
-           "| G = Q | ring | ring coordinates | f₁…f₁₀ [Hz] | K_v rp / sp | LS | σ pitch / root / tip [kPa] | max |u| [µm] |",
-           "|---:|---:|---:|:---|:---|---:|:---|---:|"]
+            f"| {name} | {d['coordinates']} | {lowest} | "
+            f"{d['ring_strain_share_max']:.3f} | "
+            + " | ".join(f"{m['rigid']['dynamic_factor'][k]:.5f} → {m['flexible']['dynamic_factor'][k]:.5f}"
+                         for k in ("ring_planet", "sun_planet"))
+            + f" | {m['rigid']['load_sharing_coefficient']:.5f} → {m['flexible']['load_sharing_coefficient']:.5f} | "
+            f"{d['fig5']['truncation_error']:.1e} | {d['fig5']['contact_margin']:.3f} | "
+            f"{s['pitch']['max_von_mises_Pa'] / 1e6:.4g} / {s['root']['max_von_mises_Pa'] / 1e6:.4g} | "
+            f"{d['ring']['distribution']['surface']['max_deformation_m'] * 1e6:.4g} | {d['seconds']:.0f} |")
+    md += ["", "## The paper reading over G = Q within n = 1", "",
+           "| G = Q | ring | coordinates | f₁…f₅ [Hz] | K_v rp / sp (flex) | LS | σ pitch / root / tip [MPa] | max \\|u\\| [µm] |",
+           "|---:|:---|---:|:---|:---|---:|:---|---:|"]
     for r in rows:
-        md.append(f"| {r['order']} | {'reduced' if r['reduced'] else 'full'} | {r['ring_coordinates']} | "
-                  f"{', '.join(f'{f:.1f}' for f in r['table3_hz'])} | "
-                  f"{r['fig5']['dynamic_factor']['ring_planet']:.5f} / {r['fig5']['dynamic_factor']['sun_planet']:.5f} | "
-                  f"{r['fig5']['load_sharing_max']:.5f} | "
-                  + " / ".join(f"{r['stress_MPa'][k] * 1e3:.4g}" for k in ("pitch", "root", "tip"))
+        md.append(f"| {r['order']} | {'reduced' if r['reduced'] else 'full'} | {r['coordinates']} | "
+                  f"{', '.join(f'{f:.1f}' for f in r['frequencies_hz'][:5])} | "
+                  f"{r['dynamic_factor']['ring_planet']:.5f} / {r['dynamic_factor']['sun_planet']:.5f} | "
+                  f"{r['load_sharing_coefficient']:.5f} | "
+                  + " / ".join(f"{r['stress_MPa'][k]:.4g}" for k in ("pitch", "root", "tip"))
                   + f" | {r['max_deformation_um']:.4g} |")
-    md += ["", "A change of K_v or of the load-sharing coefficient counts when it exceeds "
-           f"{100 * paper['accuracy']:.0f} % of the dynamic part (K − 1), the accuracy of the integration at this resolution.",
-           "", f"Wall time: {seconds:.0f} s on {platform.machine()} ({platform.python_implementation()} "
-           f"{platform.python_version()}), {'quick' if quick else 'full'} run."]
+    md += ["", _convergence_sentence(rows)]
+    md += ["", "## What each departure does to the ring's midpoint stress", "",
+           "| departure | on | σ_max pitch, root | σ mean pitch, root | σ peak-to-peak pitch, root | max \\|u\\| | stated |",
+           "|:---|:---|:---|:---|:---|---:|:---|"]
+    for dep, bases in effects.items():
+        for base, e in bases.items():
+            stated = stated_stress_ratio(dep, base)
+            md.append(f"| {dep} | {base} | ×{e['pitch_max_ratio']:.3g}, ×{e['root_max_ratio']:.3g} | "
+                      f"×{e['pitch_mean_ratio']:.3g}, ×{e['root_mean_ratio']:.3g} | "
+                      f"×{e['pitch_peak_to_peak_ratio']:.3g}, ×{e['root_peak_to_peak_ratio']:.3g} | ×{e['deformation_ratio']:.3g} | "
+                      + (f"×{stated['pitch']:.3g}, ×{stated['root']:.3g}" if stated else "—") + " |")
+    sentences = effect_sentences(effects)
+    if sentences:
+        md += ["", "Where the measured effect departs from the stated one:", ""] + sentences
+    md += ["", f"Wall time: {seconds:.0f} s on {platform.machine()} ({platform.python_implementation()} "
+           f"{platform.python_version()}), {'quick' if resolution.quick else 'full'} run."]
     return "\n".join(md) + "\n"
 
 
-def run(out: Path, quick: bool = False, reuse: bool = False) -> StudyReport:
-    """Measure every model and the convergence, write paper_reading.json and paper_reading.md into ``out``.
+def _convergence_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
+    """How much the paper reading's numbers move over the orders, and the reduction against the full ring."""
+    reduced = [r for r in rows if r["reduced"]]
+    full = next(r for r in rows if not r["reduced"])
+    at4 = next((r for r in reduced if r["order"] == 4), reduced[-1])
+    spread = {k: max(r["stress_MPa"][k] for r in reduced) / min(r["stress_MPa"][k] for r in reduced) for k in ("pitch", "root")}
+    f1 = [r["frequencies_hz"][0] for r in reduced]
+    return (f"Over G = Q = {reduced[0]['order']} … {reduced[-1]['order']} the midpoint stress changes by a factor "
+            f"{spread['pitch']:.3g} (pitch) and {spread['root']:.3g} (root), the first frequency from {f1[0]:.2f} to "
+            f"{f1[-1]:.2f} Hz, the load-sharing coefficient by {max(r['load_sharing_coefficient'] for r in reduced) - min(r['load_sharing_coefficient'] for r in reduced):.1e}. "
+            f"The reduced ring at G = Q = 4 against the full one: pitch stress {at4['stress_MPa']['pitch']:.4g} against "
+            f"{full['stress_MPa']['pitch']:.4g} MPa ({times(at4['stress_MPa']['pitch'], full['stress_MPa']['pitch'])}), "
+            f"K_v rp {at4['dynamic_factor']['ring_planet']:.5f} against {full['dynamic_factor']['ring_planet']:.5f}.")
 
-    Each model's numbers are written as they come (``out/models/<i>.json``); ``reuse`` takes those already there
-    (from an interrupted run at the same resolution) instead of recomputing them.
-    """
+
+def study_numbers(resolution: Resolution, progress: bool = True) -> dict[str, Any]:
+    """Every number of the study: the models, the claim table, the convergence within n = 1, the departures."""
+    results = measure_all(resolution, progress)
+    return {"models": results, "claims": claim_table(results), "convergence": convergence(resolution),
+            "departure_effects": departure_effects(results), "quick": resolution.quick}
+
+
+def run(out: Path, quick: bool = False) -> StudyReport:
+    """Measure every model and write paper_reading.json and paper_reading.md into ``out``."""
     start = time.perf_counter()
     resolution = QUICK if quick else FULL
-    rigid_cache: dict = {}
-    results = {}
-    (out / "models").mkdir(parents=True, exist_ok=True)
-    for i, variant in enumerate(variants()):
-        path = out / "models" / f"{i:02d}.json"
-        stored = json.loads(path.read_text()) if reuse and path.exists() else None
-        if stored is not None and stored.get("quick") == quick and stored["departures"] == list(variant.departures):
-            results[variant.name] = stored
-            continue
-        results[variant.name] = measure_variant(variant, resolution, rigid_cache) | {"quick": quick}
-        write_json_atomic(path, results[variant.name])
-        print(f"{variant.name}: {results[variant.name]['seconds']:.0f} s", flush=True)
-    rows = convergence(resolution)
-    decided = {claim: deciding_departures(claim, results) for claim in CLAIMS}
+    numbers = study_numbers(resolution)
     seconds = time.perf_counter() - start
-    numbers = {"models": results, "convergence": rows, "claims": decided, "seconds": seconds, "quick": quick}
-    text = summary(results, rows, decided, seconds, quick)
+    numbers["seconds"] = seconds
+    numbers["machine"] = {"machine": platform.machine(), "python": platform.python_version()}
+    text = summary(numbers["models"], numbers["claims"], numbers["convergence"], numbers["departure_effects"],
+                   resolution, seconds)
     out.mkdir(parents=True, exist_ok=True)
     files = [write_json_atomic(out / "paper_reading.json", numbers), write_text_atomic(out / "paper_reading.md", text)]
     return StudyReport("paper_reading", text, files, numbers, seconds)
-
-
-def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m studies.paper_reading OUT [--quick]``."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path)
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--reuse", action="store_true", help="take the models already measured in OUT/models")
-    args = parser.parse_args(argv)
-    print(run(args.out, args.quick, args.reuse).summary)
-
-
-if __name__ == "__main__":
-    main()

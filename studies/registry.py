@@ -37,6 +37,7 @@ STUDIES: dict[str, tuple[str, str]] = {
     "thickness": ("studies.thickness", "Fig. 10: maximum load-sharing coefficient vs the ring's thickness ratio γ for the three support stiffnesses of Table 4"),
     "pin_error": ("studies.pin_error", "Fig. 11: one planet's pin misalignment 0-0.05 mm, radial/tangential/axial, rigid and flexible ring, with the dynamic load sharing"),
     "transmission_error": ("studies.transmission_error_study", "Fig. 12: one planet's static transmission error 0-0.05 mm (the others 0.022 mm), rigid and flexible ring"),
+    "paper_reading": ("studies.paper_reading", "every claim of the seed paper on its own reading of the model (five_mw_paper_reading), on the default and on the one-departure steps between"),
     "calibration": ("studies.masta_calibration", "the 5-MW stage's unpublished masses, inertias and bearings fitted to Table 3's MASTA column (a calibration, not a validation)"),
 }
 

@@ -97,11 +97,12 @@ def tooth_surface(simulation: SteadyState, radii: dict[str, float], index: int, 
     names = response.coordinate_names
     columns = [names.index(c.name) for c in ring.coordinates]
     q = response.displacement[index, columns] + response.static_displacement[columns]
-    x = np.linspace(0.0, ring.face_width(simulation.values or None), width_points)
+    ring_values = {k: v for k, v in simulation.values.items() if k in {p.name for p in ring.parameters}}
+    x = np.linspace(0.0, ring.face_width(ring_values), width_points)
     radius = np.linspace(radii["tip"], radii["root"], radius_points)
     X, R = np.meshgrid(x, radius)
     recovery = RingRecovery(ring, X.ravel(), np.full(X.size, stage.planet_angles[0]), R.ravel() - ring.inner_radius,
-                            simulation.values or None)
+                            ring_values)
     shape = X.shape
     return ToothSurface(
         float(response.times[index]), x, radius,

@@ -35,13 +35,14 @@ from __future__ import annotations
 import platform
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from components.planetary import PlanetaryModel, SteadyState, load
+from components.planetary.api import read_spec
 from components.planetary.response import MESH_TYPES
 from components.planetary.steady_state import StageSteadyState
 from gearsym.results import write_json_atomic, write_text_atomic
@@ -51,7 +52,7 @@ from studies.paper_variants import (BUILD_DEPARTURES, DEFAULT_CONFIG, DEPARTURE_
 from studies.pin_error import DIRECTIONS, add_history_numbers, pin_error_claims, pin_numbers
 from studies.printed_torque import PRINTED_TORQUE
 from studies.registry import StudyReport
-from studies.report_text import direction, times
+from studies.report_text import direction, percent_change
 from studies.ring_distribution import distribution, distribution_claims
 from studies.ring_stress import ring_stress
 from studies.table3 import PAPER_TABLE3, mode_rows
@@ -172,31 +173,36 @@ def parameter_sweep(runners: Mapping[str, HarmonicRunner], values: Mapping[str, 
     return rows
 
 
-def thickness_rows(variant: Variant, values: Mapping[str, float], gammas: Sequence[float],
-                   harmonics: int) -> list[dict[str, Any]]:
-    """Rows (support, γ, ring, coefficient, contact margin) of Fig. 10 on ``variant``: a build per (γ, support, ring)."""
+def thickness_rows(variant: Variant, values: Mapping[str, float], gammas: Sequence[float], harmonics: int,
+                   built: dict[tuple, HarmonicRunner]) -> list[dict[str, Any]]:
+    """Rows (support, γ, ring, coefficient, contact margin) of Fig. 10 on ``variant``: a build per (γ, support, ring),
+    kept in ``built`` for the variants that differ from this one only in parameter values (the torque)."""
     rows = []
     for ring in RINGS:
         for support, (transverse, axial) in PAPER_SUPPORTS.items():
             for gamma in gammas:
                 extra = {"ring.gamma": float(gamma), "ring.support_transverse": transverse, "ring.support_axial": axial}
-                model = load(DEFAULT_CONFIG, variant.overrides(extra), ring=ring)
-                state = HarmonicRunner(model, harmonics).state(values)
+                key = (variant.build, ring, support, float(gamma))
+                if key not in built:
+                    built[key] = HarmonicRunner(load(DEFAULT_CONFIG, variant.overrides(extra), ring=ring), harmonics)
+                state = built[key].state(values)
                 rows.append({"support": support, "gamma": float(gamma), "ring": ring,
                              "load_sharing_coefficient": max(state.response.load_sharing.values()),
                              "contact_margin": contact_margin(state)})
     return rows
 
 
-def sweep_numbers(variant: Variant, runners: Mapping[str, HarmonicRunner], resolution: Resolution) -> dict[str, Any]:
-    """Figs. 10–12 on one variant: the rows and each study's numbers (Fig. 10 None where the resolution skips it)."""
+def sweep_numbers(variant: Variant, runners: Mapping[str, HarmonicRunner], resolution: Resolution,
+                  built: dict[tuple, HarmonicRunner]) -> dict[str, Any]:
+    """Figs. 10–12 on one variant: the rows and each study's numbers (Fig. 10 None where the resolution skips it;
+    ``built``: the Fig. 10 models already built, :func:`thickness_rows`)."""
     values = variant.values
     pin = parameter_sweep(runners, values, DIRECTIONS, resolution.misalignments)
     te = parameter_sweep(runners, values, {TE_LABEL: TE_PARAMETER}, resolution.amplitudes)
     out: dict[str, Any] = {"pin_error": {"rows": pin, "numbers": pin_numbers(pin)},
                            "transmission_error": {"rows": te, "numbers": te_numbers(te)}}
     if resolution.gammas and (variant.single_wave or resolution.fig10_full_ring):
-        rows = thickness_rows(variant, values, resolution.gammas, resolution.harmonics)
+        rows = thickness_rows(variant, values, resolution.gammas, resolution.harmonics, built)
         out["thickness"] = {"rows": rows, "numbers": thickness_numbers(rows)}
     else:
         out["thickness"] = None
@@ -205,8 +211,9 @@ def sweep_numbers(variant: Variant, runners: Mapping[str, HarmonicRunner], resol
 
 # ------------------------------------------------------------------------------ one model
 def measure_variant(variant: Variant, runners: Mapping[str, HarmonicRunner], coarse: Mapping[str, HarmonicRunner],
-                    resolution: Resolution) -> dict[str, Any]:
-    """Every number of one variant on its built models (``runners``: per ring, at H; ``coarse``: at H/2)."""
+                    resolution: Resolution, built: dict[tuple, HarmonicRunner] | None = None) -> dict[str, Any]:
+    """Every number of one variant on its built models (``runners``: per ring, at H; ``coarse``: at H/2; ``built``:
+    the Fig. 10 models shared with the variants of the same build)."""
     start = time.perf_counter()
     values = variant.values
     flexible = runners["flexible"]
@@ -219,7 +226,7 @@ def measure_variant(variant: Variant, runners: Mapping[str, HarmonicRunner], coa
             "table3": mode_rows(modes, 10), "ring_strain_share_max": float(np.nanmax(ring_share)),
             "fig5": fig5_numbers(runners, coarse, values),
             "ring": ring_numbers(flexible.state(values), resolution.quick),
-            **sweep_numbers(variant, runners, resolution)}
+            **sweep_numbers(variant, runners, resolution, {} if built is None else built)}
     data["seconds"] = time.perf_counter() - start
     return data
 
@@ -240,8 +247,9 @@ def measure_all(resolution: Resolution, progress: bool = True) -> dict[str, dict
     results = {}
     for build, members in groups.items():
         runners, coarse = build_runners(build, resolution.harmonics)
+        built: dict[tuple, HarmonicRunner] = {}
         for v in members:
-            results[v.name] = measure_variant(v, runners, coarse, resolution)
+            results[v.name] = measure_variant(v, runners, coarse, resolution, built)
             if progress:
                 print(f"{v.name}: {results[v.name]['seconds']:.0f} s", flush=True)
     return {v.name: results[v.name] for v in variants()}
@@ -390,8 +398,9 @@ def convergence(resolution: Resolution) -> list[dict[str, Any]]:
     rows = []
     for order, reduced in [(g, True) for g in resolution.orders] + [(4, False)]:
         start = time.perf_counter()
-        extra = {"ring.axial_order": order, "ring.radial_order": order, **({} if reduced else {"ring.cutoff": None})}
-        model = load(DEFAULT_CONFIG, paper.overrides(extra), ring="flexible")
+        spec, _ = read_spec(DEFAULT_CONFIG, paper.overrides({"ring.axial_order": order, "ring.radial_order": order}),
+                            ring="flexible")
+        model = load(spec if reduced else replace(spec, ring=replace(spec.ring, cutoff=None)))
         state = HarmonicRunner(model, resolution.harmonics).state(paper.values)
         stress = ring_stress(state).numbers()
         surface = distribution(state, resolution.quick)[2]["surface"]
@@ -552,7 +561,7 @@ def _convergence_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
             f"{spread['pitch']:.3g} (pitch) and {spread['root']:.3g} (root), the first frequency from {f1[0]:.2f} to "
             f"{f1[-1]:.2f} Hz, the load-sharing coefficient by {max(r['load_sharing_coefficient'] for r in reduced) - min(r['load_sharing_coefficient'] for r in reduced):.1e}. "
             f"The reduced ring at G = Q = 4 against the full one: pitch stress {at4['stress_MPa']['pitch']:.4g} against "
-            f"{full['stress_MPa']['pitch']:.4g} MPa ({times(at4['stress_MPa']['pitch'], full['stress_MPa']['pitch'])}), "
+            f"{full['stress_MPa']['pitch']:.4g} MPa ({percent_change(at4['stress_MPa']['pitch'], full['stress_MPa']['pitch'])}), "
             f"K_v rp {at4['dynamic_factor']['ring_planet']:.5f} against {full['dynamic_factor']['ring_planet']:.5f}.")
 
 

@@ -45,10 +45,10 @@ from components.planetary import PlanetaryModel, SteadyState, load
 from components.planetary.api import read_spec
 from components.planetary.response import MESH_TYPES
 from components.planetary.steady_state import StageSteadyState
+from components.ring.recovery import RingRecovery, across_face_width
 from gearsym.results import write_json_atomic, write_text_atomic
 from studies.fig5 import fig5_claims
-from studies.paper_variants import (BUILD_DEPARTURES, DEFAULT_CONFIG, DEPARTURE_TEXT, DEPARTURES, PAPER_CONFIG, Variant,
-                                    variants)
+from studies.paper_variants import DEFAULT_CONFIG, DEPARTURE_TEXT, DEPARTURES, PAPER_CONFIG, Variant, variants
 from studies.pin_error import DIRECTIONS, add_history_numbers, pin_error_claims, pin_numbers
 from studies.printed_torque import PRINTED_TORQUE
 from studies.registry import StudyReport
@@ -102,7 +102,11 @@ QUICK = Resolution(True, 128, (1.06, 1.30), (0.0, 5e-5), (0.0, 2.2e-5, 5e-5), (3
 
 # ------------------------------------------------------------------------------ steady states
 class HarmonicRunner:
-    """Harmonic-balance steady states of one built model (the balance set up once, solved per parameter set)."""
+    """Harmonic-balance steady states of one built model (the balance set up once, solved per parameter set).
+
+    Returned as the API's :class:`SteadyState`, so that the ring studies' post-processing applies unchanged; it stands
+    for ``model.simulate(method="harmonic")`` until that method is registered in the API.
+    """
 
     def __init__(self, model: PlanetaryModel, harmonics: int) -> None:
         self.model = model
@@ -147,10 +151,27 @@ def fig5_numbers(runners: Mapping[str, HarmonicRunner], coarse: Mapping[str, Har
             "contact_margin": min(m["contact_margin"] for m in metrics.values())}
 
 
+def static_midpoint_stress(state: SteadyState) -> dict[str, float]:
+    """The von Mises stress [Pa] of the static displacement q̄ alone at x = B/2 on the pitch line and the tooth root of
+    planet 1's mesh: the part of the ring's load that the torque sets (the static mesh forces are linear in it)."""
+    stage, record = state.stage, state.response.response
+    ring = stage.ring
+    columns = [record.coordinate_names.index(c.name) for c in ring.coordinates]
+    q = record.static_displacement[columns][:, None]
+    ring_values = {k: v for k, v in state.values.items() if k in {p.name for p in ring.parameters}}
+    out = {}
+    for line in ("pitch", "root"):
+        x, theta, rbar = across_face_width(ring, state.fields.radii[line], stage.planet_angles[0], 3)
+        out[line] = float(RingRecovery(ring, x, theta, rbar, ring_values).von_mises(q)[1, 0])
+    return out
+
+
 def ring_numbers(state: SteadyState, quick: bool) -> dict[str, Any]:
-    """Figs. 6–9 on a flexible-ring steady state: the midpoint stress and its spectrum, the width and surface numbers."""
+    """Figs. 6–9 on a flexible-ring steady state: the midpoint stress and its spectrum, the width and surface numbers,
+    the static part of the midpoint stress."""
     _, _, numbers = distribution(state, quick)
-    return {"stress": ring_stress(state).numbers(), "distribution": numbers, "contact_margin": contact_margin(state)}
+    return {"stress": ring_stress(state).numbers(), "distribution": numbers, "static_stress_Pa": static_midpoint_stress(state),
+            "contact_margin": contact_margin(state)}
 
 
 # ------------------------------------------------------------------------------ sweeps (Figs. 10–12)
@@ -416,8 +437,9 @@ def convergence(resolution: Resolution) -> list[dict[str, Any]]:
 # ------------------------------------------------------------------------------ what a departure does
 def departure_effects(results: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
     """Per departure, on the default (default + d against default) and on the paper reading (paper against
-    paper − d): the ratios of the midpoint stress maxima, of their means and peak-to-peaks (the static and the
-    dynamic part of the load path), of the maximum deformation, and the ring's largest modal strain share."""
+    paper − d): the ratios of the midpoint stress maxima, of their static part (q̄ alone), means and peak-to-peaks,
+    the static part's share of the maximum (without, with d), the ratio of the maximum deformation, and the ring's
+    largest modal strain share (without, with d)."""
     out: dict[str, dict[str, dict[str, float]]] = {}
     for d in DEPARTURES:
         out[d] = {}
@@ -426,6 +448,9 @@ def departure_effects(results: Mapping[str, Mapping[str, Any]]) -> dict[str, dic
             sa, sb = a["ring"]["stress"], b["ring"]["stress"]
             entry = {}
             for line in ("pitch", "root"):
+                entry[f"{line}_static_ratio"] = a["ring"]["static_stress_Pa"][line] / b["ring"]["static_stress_Pa"][line]
+                entry[f"{line}_static_share"] = (b["ring"]["static_stress_Pa"][line] / sb[line]["max_von_mises_Pa"],
+                                                 a["ring"]["static_stress_Pa"][line] / sa[line]["max_von_mises_Pa"])
                 entry[f"{line}_max_ratio"] = sa[line]["max_von_mises_Pa"] / sb[line]["max_von_mises_Pa"]
                 entry[f"{line}_mean_ratio"] = sa[line]["mean_von_mises_Pa"] / sb[line]["mean_von_mises_Pa"]
                 entry[f"{line}_peak_to_peak_ratio"] = sa[line]["peak_to_peak_Pa"] / sb[line]["peak_to_peak_Pa"]
@@ -447,6 +472,35 @@ def stated_stress_ratio(departure: str, base: str) -> dict[str, float] | None:
     return None
 
 
+#: The static displacement "does not stress" the ring where its stress is below this share of the maximum.
+NEGLIGIBLE_SHARE = 1e-6
+
+
+def _torque_trace(effect: Mapping[str, Any], line: str, stated: float) -> str:
+    """Why the torque moves the midpoint stress by other than the load's ratio: the static part and the dynamic part.
+
+    In the linear model the static displacement is proportional to the torque; the dynamic part is excited by the
+    mesh-stiffness variation acting on the static deflection (∝ torque) and by the transmission error (independent of
+    it), so its ratio lies between the two when both act.
+    """
+    share, static = effect[f"{line}_static_share"], effect[f"{line}_static_ratio"]
+    if max(share) < NEGLIGIBLE_SHARE:
+        text = (f" The static displacement alone stresses the ring there by at most {100 * max(share):.1e} % of the "
+                "maximum (the equal static loads of the planets have no part the ring's field takes): all of its stress is "
+                "dynamic.")
+    else:
+        follows = abs(static / stated - 1) <= STATED_EFFECT_TOLERANCE
+        text = (f" The stress of the static displacement alone changes by ×{static:.3g}"
+                + (" (as the load)" if follows else "")
+                + f", {100 * share[0]:.1f} % of the maximum at the rated torque and {100 * share[1]:.1f} % at the printed one.")
+    p2p = effect[f"{line}_peak_to_peak_ratio"]
+    if stated < p2p < 1:
+        text += (f" The peak-to-peak changes by ×{p2p:.3g}, between the load's ×{stated:.3g} (the mesh-stiffness variation "
+                 "acting on the static deflection) and ×1 (the transmission error, whose amplitude does not depend on the "
+                 "torque): at the printed torque the transmission error's share of the excitation grows.")
+    return text
+
+
 def effect_sentences(effects: Mapping[str, Mapping[str, Mapping[str, float]]]) -> list[str]:
     """A sentence for every departure whose measured stress ratio departs from its stated one, with the load path."""
     out = []
@@ -464,10 +518,7 @@ def effect_sentences(effects: Mapping[str, Mapping[str, Mapping[str, float]]]) -
                     f"changes by ×{e[f'{line}_max_ratio']:.3g}, stated ×{stated[line]:.3g}. Its time mean changes by "
                     f"×{e[f'{line}_mean_ratio']:.3g} and its peak-to-peak by ×{e[f'{line}_peak_to_peak_ratio']:.3g}")
             if d == "torque":
-                text += (": the static part follows the torque, the dynamic part, driven by the torque-independent "
-                         "transmission error, does not"
-                         + (", and at the printed torque it is the larger part of the maximum."
-                            if e[f"{line}_peak_to_peak_ratio"] > e[f"{line}_mean_ratio"] else "."))
+                text += "." + _torque_trace(e, line, stated[line])
             else:
                 share = e["ring_strain_share"]
                 text += (f"; the ring's largest modal strain share {direction(share[1] - share[0], 1e-3)} "
@@ -502,8 +553,10 @@ def summary(results: Mapping[str, Mapping[str, Any]], table: Mapping[str, Mappin
                   f"{', '.join(entry['reproduced_on']) or 'none'} |")
     paper_yes = [e["statement"] for e in table.values() if e["paper"]]
     default_yes = [e["statement"] for e in table.values() if e["default"]]
-    md += ["", f"The paper reading reproduces {len(paper_yes)} of the {len(table)} claims, the default "
-           f"{len(default_yes)}; reproduced by the paper reading and not by the default: "
+    decidable = {base: sum(e[base] is not None for e in table.values()) for base in ("paper", "default")}
+    md += ["", f"The paper reading reproduces {len(paper_yes)} of the {decidable['paper']} claims decidable on it, the "
+           f"default {len(default_yes)} of {decidable['default']} (of {len(table)}); reproduced by the paper reading and "
+           "not by the default: "
            + ("; ".join(e["statement"] for e in table.values() if e["paper"] and not e["default"]) or "none") + "."]
     md += ["", "## Numbers per model", "",
            "| model | coordinates | f₁…f₃ [Hz] | ring strain share (max, first ten) | K_v rp rigid → flex | K_v sp rigid → flex | "
@@ -533,12 +586,14 @@ def summary(results: Mapping[str, Mapping[str, Any]], table: Mapping[str, Mappin
                   + f" | {r['max_deformation_um']:.4g} |")
     md += ["", _convergence_sentence(rows)]
     md += ["", "## What each departure does to the ring's midpoint stress", "",
-           "| departure | on | σ_max pitch, root | σ mean pitch, root | σ peak-to-peak pitch, root | max \\|u\\| | stated |",
-           "|:---|:---|:---|:---|:---|---:|:---|"]
+           "| departure | on | σ_max pitch, root | σ(q̄) pitch, root | σ mean pitch, root | σ peak-to-peak pitch, root | "
+           "max \\|u\\| | stated |",
+           "|:---|:---|:---|:---|:---|:---|---:|:---|"]
     for dep, bases in effects.items():
         for base, e in bases.items():
             stated = stated_stress_ratio(dep, base)
             md.append(f"| {dep} | {base} | ×{e['pitch_max_ratio']:.3g}, ×{e['root_max_ratio']:.3g} | "
+                      f"×{e['pitch_static_ratio']:.3g}, ×{e['root_static_ratio']:.3g} | "
                       f"×{e['pitch_mean_ratio']:.3g}, ×{e['root_mean_ratio']:.3g} | "
                       f"×{e['pitch_peak_to_peak_ratio']:.3g}, ×{e['root_peak_to_peak_ratio']:.3g} | ×{e['deformation_ratio']:.3g} | "
                       + (f"×{stated['pitch']:.3g}, ×{stated['root']:.3g}" if stated else "—") + " |")

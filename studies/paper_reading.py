@@ -593,7 +593,7 @@ def summary(results: Mapping[str, Mapping[str, Any]], table: Mapping[str, Mappin
         for base, e in bases.items():
             stated = stated_stress_ratio(dep, base)
             md.append(f"| {dep} | {base} | ×{e['pitch_max_ratio']:.3g}, ×{e['root_max_ratio']:.3g} | "
-                      f"×{e['pitch_static_ratio']:.3g}, ×{e['root_static_ratio']:.3g} | "
+                      f"{_static_ratio(e, 'pitch')}, {_static_ratio(e, 'root')} | "
                       f"×{e['pitch_mean_ratio']:.3g}, ×{e['root_mean_ratio']:.3g} | "
                       f"×{e['pitch_peak_to_peak_ratio']:.3g}, ×{e['root_peak_to_peak_ratio']:.3g} | ×{e['deformation_ratio']:.3g} | "
                       + (f"×{stated['pitch']:.3g}, ×{stated['root']:.3g}" if stated else "—") + " |")
@@ -603,6 +603,15 @@ def summary(results: Mapping[str, Mapping[str, Any]], table: Mapping[str, Mappin
     md += ["", f"Wall time: {seconds:.0f} s on {platform.machine()} ({platform.python_implementation()} "
            f"{platform.python_version()}), {'quick' if resolution.quick else 'full'} run."]
     return "\n".join(md) + "\n"
+
+
+def _static_ratio(effect: Mapping[str, Any], line: str) -> str:
+    """The static stress's ratio, or "≈ 0" where the static displacement does not stress the ring (with the departure,
+    or on both models: then the ratio is one of round-off)."""
+    without, with_d = effect[f"{line}_static_share"]
+    if with_d < NEGLIGIBLE_SHARE:
+        return "≈ 0 on both" if without < NEGLIGIBLE_SHARE else "→ ≈ 0"
+    return f"×{effect[f'{line}_static_ratio']:.3g}"
 
 
 def _convergence_sentence(rows: Sequence[Mapping[str, Any]]) -> str:

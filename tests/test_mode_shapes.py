@@ -19,7 +19,8 @@ import pytest
 from threadpoolctl import threadpool_limits
 
 from components.planetary.drawing import StageKinematics, elastic_rim_map
-from components.planetary.mode_shapes import mode_shapes, modal_values, stage_mode_types
+from components.planetary.mode_shapes import mode_shapes, modal_values
+from components.planetary.mode_types import classified_stage_modes
 from components.ring import FlexibleRing, ReducedRing, RingRecovery
 from components.rigid_body import rotation_about_z
 from gearsym import ca, modal_analysis
@@ -34,8 +35,8 @@ CENTRAL = ("sun", "ring", "carrier")
 def _stage_modes(config, overrides):
     loaded = planetary.load(CONFIGS / config, overrides)
     stage, model = loaded.stage, loaded.model
-    modes = modal_analysis(model)
-    return stage, model, modes, stage_mode_types(stage, model, modes)
+    modes, types = classified_stage_modes(stage, model, modal_analysis(model))
+    return stage, model, modes, types
 
 
 @pytest.fixture(scope="module", params=[4, 5])

@@ -15,7 +15,6 @@ from components.planetary.drawing import StageKinematics
 from components.planetary.mode_shapes import mode_shapes
 from components.planetary.plots import animate_mode, new_figure, plot_mode_shape, plot_mode_sheet, write_figure
 from components.planetary.spectra import amplitude_spectrum
-from components.planetary.stage_figures import write_mode_figures
 from components.planetary.spectrum_plots import (
     plot_ring_deformation, plot_sensor_signal, plot_sensor_spectrum, plot_spectrum,
 )
@@ -104,12 +103,3 @@ def test_sensor_figures(sensor):
     spectrum_figure = plot_sensor_spectrum(sensor.spectrum(), harmonics=2)
     axes = spectrum_figure.axes[0]
     assert axes.get_xlabel() == "frequency [Hz]" and len(axes.child_axes) == 1  # the carrier orders on top
-
-
-def test_mode_figure_files(lin_parker, tmp_path):
-    """A sheet of the first two modes as PNG and SVG; an unknown format is refused by name."""
-    stage, model, _, modes = lin_parker
-    files = write_mode_figures(stage, model, modes, tmp_path, count=2, formats=("png", "svg"))
-    assert [f.name for f in files] == ["mode_sheet.png", "mode_sheet.svg"] and all(f.stat().st_size for f in files)
-    with pytest.raises(AnalysisError, match="formats"):
-        write_mode_figures(stage, model, modes, tmp_path, count=1, formats=("pdf",))

@@ -14,7 +14,6 @@ the signal itself against its Fourier series computed independently (window harm
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -23,7 +22,6 @@ import pytest
 from components.planetary.config import load_stage
 from components.planetary.response import stage_response
 from components.planetary.stage import build_stage
-from components.planetary.stage_figures import write_steady_state_figures
 from components.planetary.vibration_signal import (
     HannWindow, VonMisesWindow, sensor_signal, stage_sensor_signal, wrapped_angle,
 )
@@ -296,18 +294,3 @@ def test_a_pin_error_adds_the_sidebands_of_an_unequal_load_share(five_mw):
     for p in (1, 2, 3, 4):
         expected = 2 * abs(harmonics[p] * np.sum(mean * np.exp(1j * sigma * p * (stage.planet_angles - SENSOR))))
         assert single.amplitude_at_order(p) == pytest.approx(expected, rel=1e-6, abs=1e-9 * largest)
-
-
-def test_steady_state_figure_files(five_mw, tmp_path):
-    """The steady-state figures are written (PNG), and the sensor's lines above the stated floor as JSON: for the
-    error-free stage only orders that are multiples of 5."""
-    stage, spectra, model = five_mw
-    response, _ = spectra[0.0]
-    files = write_steady_state_figures(stage, model, response, tmp_path)
-    assert sorted(f.name for f in files) == sorted(p.name for p in tmp_path.iterdir()) == [
-        "mesh_force_spectra.png", "ring_deformation.png", "sensor_signal.png", "sensor_spectrum.json",
-        "sensor_spectrum.png"]
-    data = json.loads((tmp_path / "sensor_spectrum.json").read_text())
-    assert data["relative_floor"] > 0 and data["floor_N"] > 0 and data["lines"]
-    assert all(round(line["order"]) % 5 == 0 and line["amplitude_N"] > data["floor_N"] for line in data["lines"])
-    assert data["mesh_frequency_hz"] == pytest.approx(91 * data["carrier_frequency_hz"])

@@ -140,8 +140,9 @@ def _signal(args: argparse.Namespace) -> int:
     result = state.sensor_signal(math.radians(args.sensor_angle_deg), args.revolutions)
     written = write_sensor_figures(result, Path(args.out), floor=args.floor, formats=figure_formats(args)) if args.out else []
     print_sensor_lines(result, args.floor, args.json)
-    for path in written:
-        print(f"written: {path}")
+    if not args.json:  # the JSON output stays one object
+        for path in written:
+            print(f"written: {path}")
     return 0
 
 

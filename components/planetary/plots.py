@@ -27,9 +27,10 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle
+from matplotlib.patches import Patch
 
 from components.planetary.mode_shapes import ModeShape
 from gearsym import AnalysisError
@@ -42,6 +43,10 @@ DISPLACEMENT_FRACTION = 0.1
 #: Colours of the member kinds and mesh types.
 COLOURS = {"sun": "C0", "ring": "C3", "carrier": "C2", "planet": "C1", "sun_planet": "C4", "ring_planet": "C5"}
 REFERENCE = {"color": "0.6", "lw": 0.8, "ls": ":"}
+#: Height [in] above a mode sheet's first row for its panels' titles (the legend goes above it).
+TITLE_SPACE = 0.55
+#: Points of a drawn circle.
+CIRCLE_POINTS = 97
 
 
 def write_figure(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
@@ -76,34 +81,54 @@ def legend_handles(shape: ModeShape) -> list[Line2D]:
     return handles + [Line2D([], [], label="reference", **REFERENCE)]
 
 
-def draw_stage_plane(ax: Axes, shape: ModeShape, scale: float) -> None:
-    """The in-plane picture of ``shape`` magnified by ``scale`` [m per unit] on ``ax`` (reference and displaced)."""
+def _polylines(pieces: Sequence[np.ndarray]) -> np.ndarray:
+    """Point arrays (each points × 2) joined into one, a NaN row between them: one artist draws them all."""
+    gap = np.full((1, 2), np.nan)
+    return np.vstack([part for piece in pieces for part in (piece, gap)][:-1])
+
+
+def _circle(centre: np.ndarray, radius: float) -> np.ndarray:
+    """A circle as a closed polyline of :data:`CIRCLE_POINTS` points (CIRCLE_POINTS × 2) [m]."""
+    angle = np.linspace(0.0, 2 * np.pi, CIRCLE_POINTS)
+    return np.asarray(centre)[:2] + radius * np.column_stack([np.cos(angle), np.sin(angle)])
+
+
+def draw_stage_plane(ax: Axes, shape: ModeShape, scale: float, *, ticks: bool = True) -> None:
+    """The in-plane picture of ``shape`` magnified by ``scale`` [m per unit] on ``ax`` (reference and displaced);
+    ``ticks`` False leaves out the x, y ticks and labels [m] (a mode sheet, an animation: text is most of their
+    rendering time; the scale of the displacements is written in the corner either way).
+
+    Drawn with few artists — one line for the reference, one per member kind, one collection for the lines of
+    action — since a sheet of 12 modes of a 5-planet stage would otherwise hold some 700 and take seconds to render.
+    """
     drawing = shape.drawing
-    for m in drawing.members:
-        ax.add_patch(Circle(tuple(m.centre), m.radius, fill=False, **REFERENCE))
-        if not m.elastic:
-            ax.plot(*m.marker(0.0).T, **REFERENCE)
-    for mesh in drawing.meshes:
-        ax.plot(*mesh.ends.T, **REFERENCE)
-    for m in drawing.members:
-        colour = COLOURS[m.kind]
-        if m.elastic:
-            rim = m.drawn_rim(scale)
-            ax.plot(*np.vstack([rim, rim[:1]]).T, color=colour, lw=1.5)
-        else:
-            ax.add_patch(Circle(tuple(m.drawn_centre(scale)), m.radius, fill=False, color=colour, lw=1.5))
-            ax.plot(*m.marker(scale).T, color=colour, lw=1.2)
-            ax.plot(*m.drawn_centre(scale), "o", color=colour, ms=3)
-    for mesh in drawing.meshes:
-        share = shape.mesh_shares.get(mesh.name, 0.0)
-        width = 1.0 + 4.0 * (share if math.isfinite(share) else 0.0)
-        ax.plot(*mesh.drawn_ends(scale).T, color=COLOURS[mesh.kind], lw=width)
+    reference = [_circle(m.centre, m.radius) for m in drawing.members]
+    reference += [m.marker(0.0) for m in drawing.members if not m.elastic] + [mesh.ends for mesh in drawing.meshes]
+    ax.plot(*_polylines(reference).T, **REFERENCE)
+    for kind in dict.fromkeys(m.kind for m in drawing.members):
+        members = [m for m in drawing.members if m.kind == kind]
+        outlines = []
+        for m in members:
+            rim = m.drawn_rim(scale) if m.elastic else _circle(m.drawn_centre(scale), m.radius)
+            outlines += [np.vstack([rim, rim[:1]])] if m.elastic else [rim, m.marker(scale)]
+        ax.plot(*_polylines(outlines).T, color=COLOURS[kind], lw=1.5)
+        centres = np.array([m.drawn_centre(scale) for m in members if not m.elastic]).reshape(-1, 2)
+        ax.plot(*centres.T, "o", color=COLOURS[kind], ms=3)
+    if drawing.meshes:
+        shares = [shape.mesh_shares.get(mesh.name, 0.0) for mesh in drawing.meshes]
+        widths = [1.0 + 4.0 * (share if math.isfinite(share) else 0.0) for share in shares]
+        ax.add_collection(LineCollection([mesh.drawn_ends(scale) for mesh in drawing.meshes], linewidths=widths,
+                                         colors=[COLOURS[mesh.kind] for mesh in drawing.meshes]), autolim=False)
     ax.set_aspect("equal")
     limit = 1.08 * drawing.extent + abs(scale)
     ax.set_xlim(-limit, limit)
     ax.set_ylim(-limit, limit)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    if ticks:
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        ax.set_xticks([])
+        ax.set_yticks([])
     ax.text(0.01, 0.01, f"displacements × {abs(scale):.3g} m (largest = 1)", transform=ax.transAxes, fontsize=7)
 
 
@@ -157,19 +182,23 @@ def plot_mode_sheet(shapes: Sequence[ModeShape], *, columns: int = 4, scale: flo
         raise AnalysisError("a mode sheet needs at least one mode shape")
     rows = math.ceil(len(shapes) / columns)
     spatial = shapes[0].drawing.spatial
-    figure = new_figure((4.2 * columns, (5.6 if spatial else 4.4) * rows))
-    grid = figure.add_gridspec(rows, columns, hspace=0.45, wspace=0.3, top=0.95)
+    height = (5.6 if spatial else 4.4) * rows
+    figure = new_figure((4.2 * columns, height))
+    grid = figure.add_gridspec(rows, columns, hspace=0.45, wspace=0.3, top=1 - TITLE_SPACE / height)
     for k, shape in enumerate(shapes):
         cell = grid[k // columns, k % columns]
         if spatial:
             inner = cell.subgridspec(2, 1, height_ratios=(3, 1), hspace=0.35)
             ax, axial = figure.add_subplot(inner[0]), figure.add_subplot(inner[1])
-            draw_axial(axial, shape, legend=k == 0)
+            draw_axial(axial, shape, legend=False)
         else:
             ax = figure.add_subplot(cell)
-        draw_stage_plane(ax, shape, default_scale(shape) if scale is None else scale)
+        draw_stage_plane(ax, shape, default_scale(shape) if scale is None else scale, ticks=False)
         ax.set_title(caption(shape, 48), fontsize=7)
-    figure.legend(handles=legend_handles(shapes[0]), loc="upper center", ncol=8, fontsize=8)
+    handles = legend_handles(shapes[0])
+    if spatial:  # the bars' legend beside the lines', not over a panel's bars
+        handles += [Patch(color="C0", label="axial displacement u_z"), Patch(color="C1", label="tilt × radius")]
+    figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=10 if spatial else 8, fontsize=8)
     return figure
 
 
@@ -187,7 +216,7 @@ def animate_mode(shape: ModeShape, path: str | Path, *, frames: int = 24, fps: i
 
     def frame(k: int) -> list:
         ax.clear()
-        draw_stage_plane(ax, shape, scale * math.cos(2 * math.pi * k / frames))
+        draw_stage_plane(ax, shape, scale * math.cos(2 * math.pi * k / frames), ticks=False)
         ax.set_title(shape.title, fontsize=9)
         return []
 

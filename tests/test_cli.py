@@ -36,9 +36,10 @@ def test_inspect_prints_the_summary(lin_parker_config, capsys):
 
 
 def test_run_writes_the_report(tmp_path, capsys):
-    """`gearsym run` on the built-in default configuration writes its data, figure and report."""
+    """`gearsym run` on the built-in default configuration (flexible ring) writes its data, figures and report."""
     assert main(["run", "--out", str(tmp_path)]) == 0
-    for name in ("modes.csv", "modes.json", "modes.png", "report.md"):
+    for name in ("modes.csv", "modes.json", "modes.png", "mode_sheet.png", "mesh_force_spectra.png",
+                 "ring_stress_spectrum.png", "ring_deformation.png", "sensor_spectrum.png", "report.md"):
         assert (tmp_path / name).stat().st_size > 0
     assert "frequency [Hz]" in capsys.readouterr().out
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -24,6 +25,7 @@ from components.planetary.stage_figures import write_mode_figures, write_sensor_
 from components.planetary.vibration_signal import sensor_sampling
 from gearsym import AnalysisError
 from gearsym.modal import with_shapes
+from studies.main_job_captions import sensor_caption
 
 from conftest import CONFIGS
 
@@ -158,3 +160,16 @@ def test_figure_writers(lin_parker_modes, five_mw, tmp_path):
     assert b"<svg" in (tmp_path / "ring_deformation.svg").read_bytes()[:2000]
     with pytest.raises(AnalysisError, match="formats"):
         write_mode_figures(lin_parker_modes, tmp_path, count=1, formats=("pdf",))
+
+
+def test_sensor_caption_names_the_rule_that_applies(five_mw):
+    """The main job's sentence under the sensor spectrum follows the numbers: error-free, only orders 5 divides and
+    the mesh order 91 cancelled (McFadden & Smith 1985); with a 10 µm tangential pin error on planet 1 the orders 5
+    does not divide are named as present, the unequal load share (Inalpolat & Kahraman 2010)."""
+    model, state = five_mw
+    clean = sensor_caption(state.sensor_signal(), 1e-4)
+    assert "only at orders that 5 divides" in clean and "The mesh order 91 itself is absent" in clean
+    erred = model.simulate({"planet1_bearing.e_y": -1e-5}, periods=1, steps_per_period=STEPS, outputs_per_period=OUTPUTS)
+    caption = sensor_caption(erred.sensor_signal(), 1e-3)
+    assert re.search(r"Lines at orders 5 does not divide are present \(2, 3, ", caption)
+    assert "the planets' forces differ" in caption

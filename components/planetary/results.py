@@ -338,6 +338,8 @@ class SteadyState:
         spectra = self.mesh_force_spectra()
         for axes_of_kind, kind in zip(axes, MESH_TYPES):
             plot_spectrum(spectra[kind], axes_of_kind, harmonics=harmonics, log=log)
+        if ax is None:  # the axes share x: one label, below (not over the lower axes' title)
+            axes[0].set_xlabel("")
         return figure
 
     def ring_stress_spectrum(self, x_index: int | None = None) -> AmplitudeSpectrum:

@@ -11,9 +11,13 @@ Format (SI units; angles in degrees where the key ends in ``_deg``)::
     support_transverse = 18e10     # N/m, ≥ 0: total transverse support stiffness (seed Table 4, medium)
     support_axial = 6e10           # N/m, ≥ 0: total axial support stiffness (seed Table 4, medium)
     front_face = 0.0               # optional, m: z of the face x = 0
+    support_measure = "area"       # optional: "area" (default; r dr̄ dθ, supports as totals [N/m]) or "printed"
+                                   # (seed eq. 4's dθ dr̄, supports as spring densities [N/m²]); both ring models
     axial_order = 4                # optional, G ≥ 0 (flexible)
     radial_order = 4               # optional, Q ≥ 0 (flexible)
-    max_wave = 40                  # optional, n_max ≥ 0 (flexible)
+    max_wave = 40                  # optional, n_max ≥ 0 (flexible): the waves n = 0 … n_max
+    waves = [1]                    # optional instead of max_wave (flexible): the waves kept, distinct, ascending
+    families = ["cos"]             # optional (flexible): the families kept, "cos" and/or "sin" (default both)
     axial_points = 24              # optional, Gauss points in x ≥ G + 4 (default 2(G + 4) + 8)
     radial_points = 24             # optional, Gauss points in r̄ ≥ Q + 4 (default 2(Q + 4) + 8)
     mass_damping = 0.0             # optional, 1/s: Rayleigh α (flexible)
@@ -22,6 +26,8 @@ Format (SI units; angles in degrees where the key ends in ``_deg``)::
     mesh_radius = 1.0505           # with cutoff: radius of the mesh contact lines [m] (pitch radius)
     mesh_angles_deg = [0, 72, 144, 216, 288]   # with cutoff: planet angles θ of the contact lines
     helix_angle_deg = 5.0          # optional, with cutoff: inclination of the contact lines (seed Table 1)
+    mesh_contact = "line"          # optional, with cutoff: correction loads along the contact lines ("line") or at
+                                   # their midpoints x = B/2 ("point", a mesh acting at the pitch-line midpoint)
     [[ring.samples]]               # optional, with cutoff: further parameter points of the basis
     gamma = 1.05                   #   any of gamma, face_width, youngs_modulus, poisson_ratio, density,
     [[ring.samples]]               #   support_transverse, support_axial
@@ -29,7 +35,8 @@ Format (SI units; angles in degrees where the key ends in ``_deg``)::
 
 A missing key, a wrong type or sign, an unknown key or a rule broken (γ ≤ 1, a mesh radius outside the ring)
 raises :class:`gearsym.ConfigError` naming the full key and the rule, at load; a cutoff below the first mode
-when the ring is built. In a planetary stage the mesh keys are left out: the stage gives the contact lines.
+when the ring is built. In a planetary stage the mesh keys are left out: the stage gives the contact lines, and
+its ``ring_planet.contact`` says whether the meshes act along them or at their midpoints.
 
 Without ``cutoff`` a flexible ring is the full Ritz model (15552 unknowns at the defaults): right for the
 ring alone (modes, statics, stresses). Coupled to meshes it is the wrong choice: a mesh deflection through a

@@ -131,7 +131,8 @@ def sensor_caption(signal: SensorSignalResult, floor: float) -> str:
             f" revolution{'s' if signal.revolutions > 1 else ''} (f_c = {spectrum.carrier_frequency:.4g} Hz,"
             f" f_m = {teeth} f_c = {spectrum.mesh_frequency:.4g} Hz), lines above {floor:g} of the largest")
     near = [teeth + k for k in pattern.sidebands[1]]
-    text += f" at the orders {_orders(near)} around the mesh order {teeth}"
+    text += (f" at the orders {_orders(near)} around the mesh order {teeth}" if near else
+             f" none around the mesh order {teeth}")
     if not pattern.off_rule_orders:
         text += (f", and anywhere only at orders that {planets} divides: the rule of {planets} equally spaced, equally"
                  " loaded planets (McFadden & Smith 1985).")

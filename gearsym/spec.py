@@ -296,6 +296,46 @@ class Angles(Numbers):
 
 
 @dataclass(frozen=True)
+class Integers(Rule):
+    """A non-empty array of integers, each ≥ ``minimum`` if given, distinct and ascending if ``ascending``; a tuple.
+    ``optional``: None allowed."""
+
+    minimum: int | None = None
+    ascending: bool = False
+    optional: bool = False
+
+    def valid(self, value: Any, owner: Spec, key: str) -> tuple[int, ...]:
+        if not isinstance(value, (list, tuple)) or not value \
+                or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+            raise RuleBroken(f"must be a non-empty array of integers, got {value!r}")
+        if self.minimum is not None and min(value) < self.minimum:
+            raise RuleBroken(f"every entry must be ≥ {self.minimum}, got {list(value)}")
+        if self.ascending and any(b <= a for a, b in zip(value, value[1:])):
+            raise RuleBroken(f"must be distinct and in ascending order, got {list(value)}")
+        return tuple(value)
+
+    def write(self, value: Any) -> Any:
+        return None if value is None else list(value)
+
+
+@dataclass(frozen=True)
+class Choices(Rule):
+    """A non-empty selection of ``choices`` without repeats, kept as a tuple in the order of ``choices``."""
+
+    choices: tuple[str, ...]
+
+    def valid(self, value: Any, owner: Spec, key: str) -> tuple[str, ...]:
+        if not isinstance(value, (list, tuple)) or not value or not all(isinstance(v, str) for v in value):
+            raise RuleBroken(f"must be a non-empty array of strings from {list(self.choices)}, got {value!r}")
+        if any(v not in self.choices for v in value) or len(set(value)) != len(value):
+            raise RuleBroken(f"must hold each of {list(self.choices)} at most once and nothing else, got {list(value)}")
+        return tuple(c for c in self.choices if c in value)
+
+    def write(self, value: Any) -> Any:
+        return list(value)
+
+
+@dataclass(frozen=True)
 class Labels(Rule):
     """Named integers ≥ ``minimum``, each given at the edge as its own key ``<label><suffix>`` (e.g. ``sun_node``).
 

@@ -217,6 +217,22 @@ CASES = [
     ("ring", {"cutoff": 3000.0, "mesh_radius": 1.05, "mesh_angles_deg": "north"}, "ring.mesh_angles", "must be an array"),
     ("ring", {"cutoff": 3000.0, "helix_angle_deg": 60.0}, "ring.helix_angle", "must be ≤ 45 deg"),
     ("ring", {"cutoff": 3000.0, "samples": [{"gamma": 1.05, "gama": 1.2}]}, "ring.samples[1].gama", "unknown key"),
+    # the options that follow the seed paper's print (components/ring/end_springs.py, layout.py)
+    ("ring", {"waves": [1]}, "ring.waves", "give max_wave (the waves 0 … n_max) or waves (the list), not both"),
+    ("ring", {"max_wave": DELETE, "waves": []}, "ring.waves", "must be a non-empty array of integers"),
+    ("ring", {"max_wave": DELETE, "waves": [1.5]}, "ring.waves", "must be a non-empty array of integers"),
+    ("ring", {"max_wave": DELETE, "waves": [-1, 1]}, "ring.waves", "every entry must be ≥ 0"),
+    ("ring", {"max_wave": DELETE, "waves": [2, 1]}, "ring.waves", "must be distinct and in ascending order"),
+    ("ring", {"max_wave": DELETE, "waves": [1, 1]}, "ring.waves", "must be distinct and in ascending order"),
+    ("ring", {"families": ["tan"]}, "ring.families", "must hold each of ['cos', 'sin'] at most once"),
+    ("ring", {"families": ["cos", "cos"]}, "ring.families", "at most once"),
+    ("ring", {"families": []}, "ring.families", "must be a non-empty array of strings"),
+    ("ring", {"families": "cos"}, "ring.families", "must be a non-empty array of strings"),
+    ("ring", {"support_measure": "volume"}, "ring.support_measure", "must be one of ['area', 'printed']"),
+    ("ring", {"mesh_contact": "point"}, "ring.mesh_contact", "only with a cutoff"),
+    ("ring", {"cutoff": 3000.0, "mesh_contact": "patch"}, "ring.mesh_contact", "must be one of ['line', 'point']"),
+    ("five_mw", {"ring.mesh_contact": "point"}, "ring.mesh_contact", "not used in a stage: ring_planet.contact"),
+    ("five_mw", {"ring.support_measure": 1}, "ring.support_measure", "must be a string"),
 ]
 
 
@@ -277,7 +293,7 @@ def test_a_spec_on_its_own_is_named_by_its_class_and_adopted_under_its_parent_ke
 
 def test_specs_read_back_their_own_tables_and_take_overrides_by_configuration_key():
     """to_mapping gives the configuration table back (degrees, rpm); overrides use the configuration's keys."""
-    for name in ("lin_parker_1999", "five_mw"):
+    for name in ("lin_parker_1999", "five_mw", "five_mw_paper_reading"):
         stage = StageSpec.from_mapping(_toml(name))
         again = StageSpec.from_mapping(stage.to_mapping())
         assert again == stage and hash(again) == hash(stage)

@@ -29,13 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from components.gears.line_of_action import mesh_geometry
-from components.gears.phasing import drive_side_for_carrier_torque
-from components.planetary.config import StageSpec, load_stage
+from components.planetary.config import load_stage
 from components.planetary.response import StageResponse, mesh_names, stage_response
 from components.planetary.ring_fields import ring_fields
 from components.planetary.stage import PlanetaryStage, build_stage
-from gearsym import Model, modal_analysis
+from components.planetary.steady_state import StageSteadyState
+from gearsym import ConfigError, Model, modal_analysis
 from gearsym.simulation import Simulator, TimeResponse
 from gearsym.static import static_equilibrium
 
@@ -60,6 +59,20 @@ def periodic_steady_state(steps_per_period: int = STEPS_PER_PERIOD) -> SteadySta
             simulators[model] = Simulator(model, "hht")
         return stage_response(stage, model, simulators[model], values=values, periods=1,
                               steps_per_period=steps_per_period)
+
+    return response
+
+
+def harmonic_steady_state(harmonics: int | None = None) -> SteadyState:
+    """The steady state by harmonic balance (:class:`components.planetary.steady_state.StageSteadyState`), built once
+    per model (``harmonics``: default the method's)."""
+    solvers: weakref.WeakKeyDictionary[Model, StageSteadyState] = weakref.WeakKeyDictionary()
+
+    def response(stage: PlanetaryStage, model: Model, values: Mapping[str, float]) -> StageResponse:
+        if model not in solvers:
+            solvers[model] = (StageSteadyState(stage, model) if harmonics is None
+                              else StageSteadyState(stage, model, harmonics))
+        return solvers[model].solve(values)[0]
 
     return response
 
@@ -157,13 +170,25 @@ def ring_overrides(point: Mapping[str, float], ring_name: str = "ring") -> dict[
     return {f"ring.{name.removeprefix(ring_name + '.')}": value for name, value in point.items()}
 
 
+#: Configuration overrides that reduce the ring at its nominal point (an empty design box): the references.
+POINT_RING = {"ring.design": {}}
+
+
+def design_overrides(box: Mapping[str, tuple[float, float]], ring_name: str = "ring") -> dict[str, Any]:
+    """Configuration overrides declaring ``box`` (full parameter names → (lower, upper)) as the [ring.design] table."""
+    return {"ring.design": {name.removeprefix(ring_name + "."): list(bounds) for name, bounds in box.items()}}
+
+
 def reference_metrics(config: str | Path, points: Sequence[Mapping[str, float]], *,
                       overrides: Mapping[str, Any] | None = None, errors: Mapping[str, float] | None = None,
                       modes: int = 30, steady_state: SteadyState | None = None) -> list[StageMetrics]:
-    """The metrics of the stage rebuilt with its ring reduced at each point (``errors``: parameter values of both)."""
+    """The metrics of the stage rebuilt with its ring reduced at each point (``errors``: parameter values of both).
+
+    The ring's design box, if the configuration declares one, is dropped (:data:`POINT_RING`).
+    """
     out = []
     for point in points:
-        stage = build_stage(load_stage(config, {**dict(overrides or {}), **ring_overrides(point)}))
+        stage = build_stage(load_stage(config, {**dict(overrides or {}), **POINT_RING, **ring_overrides(point)}))
         out.append(stage_metrics(stage, stage.system.assemble(), dict(errors or {}), modes, steady_state))
     return out
 
@@ -182,24 +207,19 @@ class BoxModel:
         return len(self.stage.ring.coordinates)
 
 
-def ring_mesh_normals(spec: StageSpec) -> list[np.ndarray]:
-    """The contact normal of each ring–planet mesh (planet order): the only direction a mesh loads the ring along."""
-    side = drive_side_for_carrier_torque(spec.operating.carrier_torque)
-    angles = 2 * np.pi * np.arange(spec.planets) / spec.planets
-    return [mesh_geometry(spec.gears.ring_planet, psi, drive_side=side).normal for psi in angles]
+def box_model(config: str | Path, box: Mapping[str, tuple[float, float]] | None = None, *,
+              overrides: Mapping[str, Any] | None = None) -> BoxModel:
+    """The stage of ``config`` (with ``overrides``, e.g. the ring's cutoff or ``ring.basis_tolerance``) with its
+    ring reduced over ``box`` (full parameter names → (lower, upper); None: the configuration's [ring.design]).
 
-
-def box_model(config: str | Path, box: Mapping[str, tuple[float, float]], *,
-              overrides: Mapping[str, Any] | None = None, reduction: Mapping[str, Any] | None = None) -> BoxModel:
-    """The stage of ``config`` (with ``overrides``, e.g. the ring's cutoff) with its ring reduced over ``box``.
-
-    The ring's static corrections are those of forces along the ring–planet mesh normals
-    (:func:`ring_mesh_normals`). ``reduction``: further options of the box ring (``tolerance``, ``points_per_axis``).
+    The ring's static corrections are those of forces along the ring–planet mesh normals (the stage's contact
+    lines, :class:`components.ring.spec.MeshLines`).
     """
     start = time.perf_counter()
-    spec = load_stage(config, overrides)
-    options = {"box": dict(box), "load_directions": ring_mesh_normals(spec), **dict(reduction or {})}
-    stage = build_stage(spec, ring_reduction=options)
+    spec = load_stage(config, {**dict(overrides or {}), **(design_overrides(box) if box is not None else {})})
+    if spec.ring.design is None or not spec.ring.design.ranges:
+        raise ConfigError(f"{config}: ring.design: no design box declared; give one (box=) or declare [ring.design]")
+    stage = build_stage(spec)
     built = time.perf_counter()
     model = stage.system.assemble()
     return BoxModel(stage, model, {"build": built - start, "assemble": time.perf_counter() - built})

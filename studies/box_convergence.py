@@ -4,7 +4,7 @@ The ring is reduced over the seed paper's design box (γ 1.06–1.30, Table 4's 
 :data:`studies.box_accuracy.FIVE_MW_BOX`) for several settings (cutoff of the box ring, tolerance of its basis).
 Each box model is compared (:mod:`studies.box_accuracy`) at test points that are not samples of its basis —
 every corner of the box and interior points of a scrambled Halton sequence — against the stage rebuilt with the
-ring reduced at that very point at the configuration's cutoff (2000 Hz, converged: study reduction_convergence).
+ring reduced at that very point at 2000 Hz (the point ring's converged cutoff: study reduction_convergence).
 Both carry a 50 µm tangential pin error of planet 1 (seed Fig. 11's largest), so that the static mesh forces
 and the load sharing depend on the ring's compliance. The cost is the basis size, the stage's coordinate count,
 the build time and the step time of the compiled HHT scheme against the point model at the configuration's
@@ -15,7 +15,7 @@ dynamic factor and load sharing 2 % of their dynamic part — half, for the poin
 one with the fewest stage coordinates (the step cost grows with their square: the HHT step applies a dense
 inverse). The box ring's cutoff may lie below the point ring's: the static corrections carry the ring's
 compliance above it, and the stage's first 30 frequencies lie below 600 Hz. The ring's stresses at the tooth
-lines have no target; they are reported, with a setting of finer static corrections to show how they converge.
+lines have no target; they are reported (the static corrections are compressed to a third of the tolerance).
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from components.planetary.api import configuration_path
 from components.planetary.config import load_stage
 from components.planetary.stage import build_stage
 from components.ring.design_box import DesignBox
@@ -37,25 +38,26 @@ from gearsym import Model
 from gearsym.results import write_csv_atomic, write_text_atomic
 from gearsym.simulation import Simulator
 from studies.box_accuracy import (
-    FIVE_MW_BOX, TARGETS, BoxModel, PointAccuracy, box_model, compare, periodic_steady_state, reference_metrics, worst,
+    FIVE_MW_BOX, POINT_RING, TARGETS, BoxModel, PointAccuracy, box_model, compare, harmonic_steady_state, reference_metrics,
+    worst,
 )
 from studies.registry import StudyReport
 
 CONFIG = "five_mw"
-#: (cutoff of the box ring [Hz], basis tolerance, tolerance of the static corrections or None for the default) of
-#: the full study; the quick study runs the chosen one only.
-SETTINGS = ((800.0, 0.05, None), (800.0, 0.03, None), (800.0, 0.02, None), (1000.0, 0.03, None), (800.0, 0.03, 1e-3))
+#: (cutoff of the box ring [Hz], basis tolerance) of the full study; the quick study runs the chosen one only.
+SETTINGS = ((800.0, 0.05), (800.0, 0.03), (800.0, 0.02), (1000.0, 0.03))
 #: The cutoff this study chooses for a box ring of the 5-MW stage [Hz] (with DEFAULT_BOX_TOLERANCE).
 BOX_CUTOFF = 800.0
+#: The references: the ring reduced at each test point at the point ring's converged cutoff (study
+#: reduction_convergence), without the configuration's design box.
+REFERENCE = {**POINT_RING, "ring.cutoff": 2000.0}
 #: The chosen setting must be within this fraction of every target.
 SAFETY = 0.5
-QUICK_SETTINGS = ((BOX_CUTOFF, DEFAULT_BOX_TOLERANCE, None),)
+QUICK_SETTINGS = ((BOX_CUTOFF, DEFAULT_BOX_TOLERANCE),)
 #: A 50 µm tangential pin error of planet 1 (seed Fig. 11's largest), in both models.
 ERRORS = {"planet1_bearing.e_y": 5e-5}
 #: Interior test points besides the corners (full, quick); quick tests the four corners of Table 4's pairs.
 INTERIOR_POINTS = (4, 1)
-#: HHT steps per mesh period of the compared steady states (full, quick).
-STEPS = (256, 128)
 STEP_REPEATS = 5
 
 
@@ -82,24 +84,23 @@ def step_seconds(models: Sequence[Model], period: float, repeats: int = STEP_REP
     return [float(np.median(t)) for t in times]
 
 
-def convergence(settings: Sequence[tuple[float, float, float | None]], points: Sequence[Mapping[str, float]], quick: bool,
+def convergence(settings: Sequence[tuple[float, float]], points: Sequence[Mapping[str, float]], quick: bool,
                 config: str | Path | None = None, box: Mapping[str, tuple[float, float]] = FIVE_MW_BOX,
                 overrides: Mapping[str, Any] | None = None) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """(one row per setting: sizes, seconds, worst errors, step ratio; one row per setting and point: its errors)."""
-    from studies.configurations import configuration_path
-
     path = configuration_path(config or CONFIG)
-    steady = periodic_steady_state(STEPS[quick])
+    steady = harmonic_steady_state()
     start = time.perf_counter()
-    references = reference_metrics(path, points, overrides=overrides, errors=ERRORS, steady_state=steady)
+    reference = {**REFERENCE, **dict(overrides or {})}
+    references = reference_metrics(path, points, overrides=reference, errors=ERRORS, steady_state=steady)
     reference_seconds = time.perf_counter() - start
-    nominal = build_stage(load_stage(path, overrides))
+    nominal = build_stage(load_stage(path, reference))
     nominal_model = nominal.system.assemble()
     period = 1.0 / nominal.mesh_frequency
     rows, details = [], []
-    for cutoff, tolerance, correction_tolerance in settings:
-        boxed: BoxModel = box_model(path, box, overrides={**dict(overrides or {}), "ring.cutoff": cutoff},
-                                    reduction={"tolerance": tolerance, "correction_tolerance": correction_tolerance})
+    for cutoff, tolerance in settings:
+        boxed: BoxModel = box_model(path, box, overrides={**dict(overrides or {}), "ring.cutoff": cutoff,
+                                                          "ring.basis_tolerance": tolerance})
         compared: list[PointAccuracy] = compare(boxed, points, references, errors=ERRORS, steady_state=steady)
         box_step, nominal_step = step_seconds([boxed.model, nominal_model], period)
         rows.append({
@@ -112,7 +113,7 @@ def convergence(settings: Sequence[tuple[float, float, float | None]], points: S
             "within_half_targets": all(p.within({k: SAFETY * v for k, v in TARGETS.items()}) for p in compared),
             "reference_seconds": reference_seconds,
         })
-        details += [{"cutoff_hz": cutoff, "tolerance": tolerance, "correction_tolerance": correction_tolerance, **p.row()}
+        details += [{"cutoff_hz": cutoff, "tolerance": tolerance, **p.row()}
                     for p in compared]
     return rows, details
 
@@ -150,7 +151,7 @@ def run(out: Path, quick: bool = False) -> StudyReport:
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"
     md = ["# Box ring of the 5-MW stage: convergence in cutoff and tolerance", "",
           f"Box: {', '.join(f'{k} {lo:g}–{hi:g}' for k, (lo, hi) in FIVE_MW_BOX.items())}; {len(points)} test points "
-          f"(corners and interior), references: rings reduced at each point at the configuration's cutoff; pin error "
+          f"(corners and interior), references: rings reduced at each point at 2000 Hz; steady states by harmonic balance; pin error "
           f"{ERRORS}; targets {TARGETS}. Errors are the worst over the test points; the step ratio is against the "
           f"point model at the nominal point ({rows[0]['nominal_coordinates']} coordinates), medians of "
           f"{STEP_REPEATS} alternating runs on {machine}.", "", *_table(rows), ""]

@@ -19,7 +19,7 @@ import pytest
 from components.ring.design_box import DesignBox
 from studies.box_accuracy import FIVE_MW_BOX, TARGETS, box_model, compare, periodic_steady_state, reference_metrics, worst
 from studies.box_convergence import BOX_CUTOFF, ERRORS, accuracy_points
-from studies.configurations import configuration_path
+from components.planetary.api import configuration_path
 
 SMALL = {"ring.axial_order": 2, "ring.radial_order": 2, "ring.max_wave": 6, "ring.cutoff": 1500.0,
          "sun_planet.stiffness_model": "constant", "ring_planet.stiffness_model": "constant"}

@@ -364,6 +364,12 @@ class Sub(Rule):
         kind = self.pick(parent) if self.pick is not None else self.kinds[0]
         return kind.from_mapping(value, path, source)
 
+    def read(self, value: Any, path: str, source: str) -> Any:
+        """A whole table given as an override (``{"ring.design": {...}}``) read as the (only) kind's spec."""
+        if isinstance(value, Mapping) and self.pick is None:
+            return self.read_table(value, path, source, {})
+        return value
+
     def write(self, value: Any) -> Any:
         return None if value is None else value.to_mapping()
 

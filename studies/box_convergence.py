@@ -96,7 +96,7 @@ def convergence(settings: Sequence[tuple[float, float]], points: Sequence[Mappin
     reference_seconds = time.perf_counter() - start
     nominal = build_stage(load_stage(path, reference))
     nominal_model = nominal.system.assemble()
-    period = 1.0 / nominal.mesh_frequency
+    period = 1.0 / nominal.mesh_frequency()
     rows, details = [], []
     for cutoff, tolerance in settings:
         boxed: BoxModel = box_model(path, box, overrides={**dict(overrides or {}), "ring.cutoff": cutoff,

@@ -23,7 +23,7 @@ def test_box_convergence_row_on_a_small_case():
     box = {"ring.gamma": (1.08, 1.14)}
     points = accuracy_points(box, quick=True)
     assert len(points) == 3  # both ends and one interior point
-    rows, details = convergence([(1500.0, 0.03, None)], points, quick=True, box=box, overrides=SMALL)
+    rows, details = convergence([(1500.0, 0.03)], points, quick=True, box=box, overrides=SMALL)
     (row,) = rows
     assert len(details) == len(points) and row["correction_tolerance"] == pytest.approx(0.01)
     assert row["coordinates"] > row["ring_coordinates"] > 0 and row["step_ratio"] > 0

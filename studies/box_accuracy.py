@@ -20,6 +20,8 @@ static mesh forces within 0.1 %, dynamic factor and load sharing within 2 % of t
 
 from __future__ import annotations
 
+import argparse
+import json
 import time
 import weakref
 from collections.abc import Callable, Mapping, Sequence
@@ -29,12 +31,16 @@ from typing import Any
 
 import numpy as np
 
+from components.planetary.api import DEFAULT_CONFIGURATION, configuration_path
+from components.planetary.commands import add_configuration_arguments, configuration_overrides
 from components.planetary.config import load_stage
 from components.planetary.response import StageResponse, mesh_names, stage_response
 from components.planetary.ring_fields import ring_fields
 from components.planetary.stage import PlanetaryStage, build_stage
 from components.planetary.steady_state import StageSteadyState
+from components.ring.design_box import DesignBox
 from gearsym import ConfigError, Model, modal_analysis
+from gearsym.config import parse_override
 from gearsym.simulation import Simulator, TimeResponse
 from gearsym.static import static_equilibrium
 
@@ -239,3 +245,68 @@ def worst(points: Sequence[PointAccuracy]) -> dict[str, float]:
     rows = [p.row() for p in points]
     keys = [k for k in rows[0] if k.endswith("_error")]
     return {k: max(r[k] for r in rows) for k in keys if all(r[k] is not None for r in rows)}
+
+
+# ------------------------------------------------------------------------------ the command
+def configuration_accuracy(config: str | Path, overrides: Mapping[str, Any] | None = None, *, interior: int = 4,
+                           modes: int = 30, errors: Mapping[str, float] | None = None, dynamics: bool = True,
+                           reference_cutoff: float | None = None) -> dict[str, Any]:
+    """The box model of a configuration (its [ring.design]) against rings reduced at its test points: every
+    corner and ``interior`` Halton points (:meth:`components.ring.design_box.DesignBox.test_points`).
+
+    ``reference_cutoff`` [Hz]: the references' cutoff (default the configuration's); ``dynamics``: compare the
+    harmonic-balance steady state too. Returns the box, sizes, seconds, one row per point, the worst errors and
+    whether every point is within :data:`TARGETS`.
+    """
+    boxed = box_model(config, overrides=overrides)
+    ring = boxed.stage.ring
+    points = DesignBox(ring.box.ranges).test_points(interior)
+    steady = harmonic_steady_state() if dynamics else None
+    reference = {**dict(overrides or {}), **({"ring.cutoff": reference_cutoff} if reference_cutoff else {})}
+    start = time.perf_counter()
+    references = reference_metrics(config, points, overrides=reference, errors=errors, modes=modes, steady_state=steady)
+    reference_seconds = time.perf_counter() - start
+    compared = compare(boxed, points, references, errors=errors, modes=modes, steady_state=steady)
+    return {"configuration": str(config), "ring_basis": ring.basis_report(), "coordinates": boxed.model.size,
+            "seconds": {**boxed.seconds, "references": reference_seconds}, "errors": dict(errors or {}),
+            "targets": TARGETS, "points": [p.row() for p in compared], "worst": worst(compared),
+            "within_targets": all(p.within() for p in compared)}
+
+
+def accuracy_lines(report: Mapping[str, Any]) -> list[str]:
+    """The accuracy table of :func:`configuration_accuracy` as text: one line per test point and the worst."""
+    basis = report["ring_basis"]
+    names = list(basis["box"])
+    errors = [k for k in report["worst"]]
+    lines = [f"{report['configuration']}: ring basis {basis['basis_size']} coordinates, stage {report['coordinates']}; "
+             f"box {', '.join(f'{n} {lo:g}–{hi:g}' for n, (lo, hi) in basis['box'].items())}",
+             "  ".join([*(n.split('.')[-1] for n in names), *(e.removesuffix('_error') for e in errors)])]
+    for row in report["points"]:
+        lines.append("  ".join([*(f"{row[n]:.4g}" for n in names), *(f"{row[e]:.2e}" for e in errors)]))
+    lines.append("worst  " + "  ".join(f"{e.removesuffix('_error')} {v:.2e}" for e, v in report["worst"].items()))
+    lines.append(f"within targets {report['targets']}: {'yes' if report['within_targets'] else 'NO'}")
+    return lines
+
+
+def _box_accuracy(args: argparse.Namespace) -> int:
+    values = {key: float(value) for key, value in (parse_override(text) for text in (args.value or []))}
+    report = configuration_accuracy(configuration_path(args.config or DEFAULT_CONFIGURATION),
+                                    configuration_overrides(args), interior=args.points, modes=args.modes, errors=values,
+                                    dynamics=not args.static, reference_cutoff=args.reference_cutoff)
+    print(json.dumps(report, indent=2, default=float) if args.json else "\n".join(accuracy_lines(report)))
+    return 0 if report["within_targets"] else 1
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add ``box-accuracy`` to the ``gearsym`` parser."""
+    parser = commands.add_parser("box-accuracy", help="the ring reduced over the configuration's design box vs rings "
+                                                      "reduced at its test points (corners and interior points)")
+    add_configuration_arguments(parser)
+    parser.add_argument("--value", metavar="NAME=VALUE", action="append",
+                        help="a parameter value of both models, e.g. planet1_bearing.e_y=5e-5 (a pin error)")
+    parser.add_argument("--points", type=int, default=4, metavar="N", help="interior test points besides the corners (default 4)")
+    parser.add_argument("--modes", type=int, default=30, metavar="N", help="natural frequencies compared (default 30)")
+    parser.add_argument("--reference-cutoff", type=float, metavar="HZ", help="cutoff of the references (default the configuration's)")
+    parser.add_argument("--static", action="store_true", help="skip the steady state (frequencies, static forces and stresses only)")
+    parser.add_argument("--json", action="store_true", help="print the report as one JSON object")
+    parser.set_defaults(handler=_box_accuracy)

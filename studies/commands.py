@@ -11,6 +11,7 @@ from pathlib import Path
 
 from components.planetary.api import DEFAULT_CONFIGURATION
 from components.planetary.commands import add_configuration_arguments, configuration_overrides
+from studies import box_accuracy
 from gearsym import ConfigError
 
 
@@ -69,7 +70,8 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add ``study``, ``bench`` and ``run`` to the ``gearsym`` parser."""
+    """Add ``study``, ``bench``, ``run`` and ``box-accuracy`` to the ``gearsym`` parser."""
+    box_accuracy.register(commands)
     study = commands.add_parser("study", help="run one of the seed paper's studies (gearsym study --list)")
     study.add_argument("name", nargs="?", help="the study to run")
     study.add_argument("--list", action="store_true", help="list the studies")

@@ -51,7 +51,15 @@ def _modes(args: argparse.Namespace) -> int:
 def _inspect(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args))
     summary = summarize(model.model)
-    print(json.dumps(summary.to_dict(), indent=2) if args.json else summary.to_text())
+    ring = model.stage.ring.basis_report() if hasattr(model.stage.ring, "basis_report") else None
+    if args.json:
+        print(json.dumps({**summary.to_dict(), **({"ring_basis": ring} if ring else {})}, indent=2))
+        return 0
+    print(summary.to_text())
+    if ring:
+        box = ", ".join(f"{n} {lo:g}–{hi:g}" for n, (lo, hi) in ring["box"].items()) if ring["box"] else "none (one point)"
+        print(f"ring basis: {ring['basis_size']} coordinates ({ring['corrections']} static corrections), cutoff "
+              f"{ring['cutoff_hz']:g} Hz, tolerance {ring['tolerance']:g}, design box: {box}")
     return 0
 
 

@@ -156,6 +156,18 @@ class ReducedRing(ElasticRing):
             )
         self._energies(ring)
 
+    def basis_report(self) -> dict[str, object]:
+        """What the basis is and where it is valid: cutoff [Hz], tolerances, design box (None: one point), sample
+        points, basis size (modes and static corrections) and the valid range of every basis parameter."""
+        return {
+            "cutoff_hz": self.cutoff, "tolerance": self.tolerance, "correction_tolerance": self.correction_tolerance,
+            "box": None if self.box is None else {name: list(bounds) for name, bounds in self.box.ranges.items()},
+            "sample_points": 1 + len(self.sample_points),
+            "basis_size": len(self.coordinates), "corrections": int(sum(self.structure.corrections)),
+            "valid_ranges": {p.name: list(p.valid_range[:2]) for p in self.ring_parameters.values()
+                             if p.valid_range is not None},
+        }
+
     # ------------------------------------------------------------------ construction
     def _restrict(self, nominal: Mapping[str, float], roles: Sequence[str]) -> None:
         """Each boxed parameter to its range, every other basis parameter (``roles``) to its nominal value."""

@@ -13,7 +13,8 @@ every bad key named, before anything is built), applies the configuration ``over
 keys and the ``ring`` model option, and builds the model once (:func:`build`, the one place a model is
 made). :class:`PlanetaryModel` holds the spec, the built stage and the assembled :class:`gearsym.Model`.
 Parameter values (``values={"operating.carrier_speed": -1.0}``) change a built model without rebuilding;
-configuration overrides (``{"ring.cutoff": 3000.0}``, ``{"stage.planets": 4}``) change what is built.
+configuration overrides (``{"ring.cutoff": 3000.0}``, ``{"stage.planets": 4}``) change what is built. A value
+outside a parameter's valid range (the flexible ring's design box ``[ring.design]``) is refused naming it.
 
 The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS` (``"time"``: the
 periodic solution of the time-domain dynamics by the one-period monodromy, :meth:`gearsym.simulation.Simulator.periodic`);

@@ -9,8 +9,13 @@ the range; a configuration override (a rebuild) may move the nominal point anywh
 
 from __future__ import annotations
 
+import argparse
+import json
+
 import pytest
 
+import components.planetary as planetary
+from components.planetary import commands
 from components.ring.reduction import DEFAULT_BOX_TOLERANCE, ReducedRing
 from components.ring.spec import RingSpec, build_ring
 from gearsym import ConfigError, ModelError
@@ -86,3 +91,30 @@ def test_without_a_design_box_the_ring_is_reduced_at_its_point():
     assert ring.box is None and ring.tolerance == 0.0
     with pytest.raises(ModelError, match=r"ring.gamma = 1.12 is not 1.1: the basis .* declare a design box to vary it"):
         ring.values({"ring.gamma": 1.12})
+
+
+#: The 5-MW stage with a coarse ring boxed over γ 1.08–1.14 (configuration overrides).
+SMALL_STAGE = {"ring.axial_order": 2, "ring.radial_order": 2, "ring.max_wave": 6, "ring.design": {"gamma": [1.08, 1.14]}}
+
+
+def test_stage_values_inside_the_box_need_no_rebuild_and_outside_are_refused_and_inspect_reports_the_box(capsys):
+    """Parameter values (no rebuild) inside the configuration's design box are accepted, outside it refused naming
+    the parameter, the value and the box; a configuration override moves the nominal point (a rebuild) and must
+    stay inside the box; ``gearsym inspect --json`` reports the box, the basis size and the coordinate count."""
+    model = planetary.load("five_mw", SMALL_STAGE)
+    assert model.checked_values({"ring.gamma": 1.135}) == {"ring.gamma": 1.135}
+    with pytest.raises(ModelError, match=r"ring.gamma = 1.2 is outside \[1.08, 1.14\]: the design box"):
+        model.simulate(values={"ring.gamma": 1.2})
+    with pytest.raises(ConfigError, match=r"ring.design.gamma: the nominal value 1.2 must lie inside the range"):
+        planetary.load("five_mw", {**SMALL_STAGE, "ring.gamma": 1.2})
+    parser = argparse.ArgumentParser()
+    commands.register(parser.add_subparsers())
+    args = parser.parse_args(["inspect", "--json", "--set=ring.axial_order=2", "--set=ring.radial_order=2",
+                              "--set=ring.max_wave=6", "--set=ring.design={gamma = [1.08, 1.14]}"])
+    assert args.handler(args) == 0
+    report = json.loads(capsys.readouterr().out)
+    basis = report["ring_basis"]
+    assert basis["box"] == {"ring.gamma": [1.08, 1.14]} and basis["sample_points"] == 1 + 4
+    assert basis["basis_size"] == len(model.stage.ring.coordinates) and basis["corrections"] > 0
+    assert basis["valid_ranges"]["ring.support_axial"] == [6e10, 6e10]
+    assert len(report["coordinates"]) == model.model.size

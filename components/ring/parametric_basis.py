@@ -185,6 +185,7 @@ class _Builder:
         shift = (2 * math.pi * cutoff / NORM_SHIFT_RATIO) ** 2
         self.norms = [stiffness + shift * mass for _, _, mass, stiffness in self.nominal]
         self.symmetry = cyclic_order(self.loads, directions)
+        self._loads_at: dict[tuple[float, float], np.ndarray] = {}
         layout = ring.layout
         self.classes = ([harmonic_class(block.wave, self.symmetry) for block in layout.blocks] if self.symmetry
                         else [0] * len(layout.blocks))
@@ -195,18 +196,14 @@ class _Builder:
 
         Blocks that share their matrices (the two families of a wave) share one eigen-solution and factorisation.
         """
-        force = None
-        if self.loads:
-            operators = [self.ring.site_operator(site, "displacement", values).T for site in self.loads]
-            force = np.hstack(operators if self.directions is None else
-                              [operator @ direction[:, None] for operator, direction in zip(operators, self.directions)])
+        force = self._unit_loads(values) if self.loads else None
         statics = np.zeros(force.shape) if force is not None else None
         solved: dict[tuple[int, int], tuple[np.ndarray, object]] = {}
         modes = []
         for block, rows, mass, stiffness in self.ring.block_matrices(values):
             key = (id(mass), id(stiffness))
             if key not in solved:
-                eigenvalues, shapes = la.eigh(stiffness, mass, subset_by_value=(-np.inf, self.limit))
+                eigenvalues, shapes = self._modes_below_limit(mass, stiffness)
                 rigid = eigenvalues.size and eigenvalues[0] <= RIGID_RELATIVE_TOLERANCE * np.trace(stiffness) / np.trace(mass)
                 solver = (lambda f, m=mass, k=stiffness: _elastic_solve(m, k, f)) if rigid else _cholesky_solver(stiffness)
                 solved[key] = (shapes, solver)
@@ -215,6 +212,30 @@ class _Builder:
             if statics is not None:
                 statics[rows] = solver(force[rows])
         return _Snapshots(modes, statics)
+
+    def _modes_below_limit(self, mass: np.ndarray, stiffness: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The eigenpairs K φ = λ M φ with λ < the limit; none, without solving, when K − λ_limit M is positive
+        definite (Sylvester's law of inertia: then no eigenvalue lies below the limit — most blocks of high waves)."""
+        try:
+            la.cholesky(stiffness - self.limit * mass, check_finite=False)
+            return np.zeros(0), np.zeros((stiffness.shape[0], 0))
+        except la.LinAlgError:
+            return la.eigh(stiffness, mass, subset_by_value=(-np.inf, self.limit))
+
+    def _unit_loads(self, values: Mapping[str, float]) -> np.ndarray:
+        """The generalized forces of unit loads through the sites at ``values``: one column per site and direction.
+
+        They depend on γ and B only (the sites' radial and axial positions in the Ritz functions), so they are
+        computed once per (γ, B) of the sample points.
+        """
+        geometry = self.ring.values(values)
+        key = (geometry["gamma"], geometry["face_width"])
+        if key not in self._loads_at:
+            operators = [self.ring.site_operator(site, "displacement", values).T for site in self.loads]
+            self._loads_at[key] = np.hstack(
+                operators if self.directions is None else
+                [operator @ direction[:, None] for operator, direction in zip(operators, self.directions)])
+        return self._loads_at[key]
 
     # ------------------------------------------------------------------ modes
     def mode_vectors(self, snapshots: list[_Snapshots]) -> list[np.ndarray]:

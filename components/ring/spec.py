@@ -4,7 +4,8 @@
 the model ("flexible" or "rigid"), the annulus (R0, B, γ), the support stiffnesses, the Ritz orders and
 quadrature of the flexible ring, its Rayleigh damping and, with a ``cutoff``, the reduction to the modes
 below it plus the static corrections of the mesh loads along the contact lines (:class:`MeshLines`) and at
-further parameter points (``samples``). The flexible-only fields are ignored by the rigid ring, so that one
+further parameter points (``samples``) — over a design box (``design``, :class:`RingDesignSpec`, compressed
+to ``basis_tolerance``), or at the nominal point without one. The flexible-only fields are ignored by the rigid ring, so that one
 table serves both models. Every field is checked on construction (:data:`RingSpec.RULES`,
 :mod:`gearsym.spec`); :func:`build_ring` makes the ring component: a
 :class:`~components.ring.flexible.FlexibleRing`, a :class:`~components.ring.reduction.ReducedRing` or a

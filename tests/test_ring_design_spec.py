@@ -52,6 +52,8 @@ def test_design_box_and_tolerance_need_a_cutoff_and_a_positive_tolerance():
         RingSpec.from_mapping({**table, "design": {"gamma": [1.06, 1.3]}}, "ring")
     with pytest.raises(ConfigError, match=r"ring.basis_tolerance: must be > 0"):
         _spec(basis_tolerance=0.0)
+    with pytest.raises(ConfigError, match=r"ring.basis_tolerance: must be ≤ 0.5"):
+        _spec(basis_tolerance=1.0)
 
 
 def test_nominal_material_outside_its_box_is_refused_at_build():

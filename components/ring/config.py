@@ -22,7 +22,7 @@ Format (SI units; angles in degrees where the key ends in ``_deg``)::
     mesh_radius = 1.0505           # with cutoff: radius of the mesh contact lines [m] (pitch radius)
     mesh_angles_deg = [0, 72, 144, 216, 288]   # with cutoff: planet angles θ of the contact lines
     helix_angle_deg = 5.0          # optional, with cutoff: inclination of the contact lines (seed Table 1)
-    basis_tolerance = 0.03         # optional, with a design box: 0 < relative energy-norm residual ≤ 1 (default 0.03)
+    basis_tolerance = 0.03         # optional, with a design box: 0 < relative energy-norm residual ≤ 0.5 (default 0.03)
     [ring.design]                  # optional, with cutoff: the box the reduced ring is valid over, role → [lower, upper]
     gamma = [1.06, 1.30]           #   any of gamma, face_width, youngs_modulus, poisson_ratio, density,
     support_transverse = [6e10, 30e10]   # support_transverse, support_axial; lower < upper, within the

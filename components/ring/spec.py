@@ -5,8 +5,8 @@ the model ("flexible" or "rigid"), the annulus (R0, B, γ), the support stiffnes
 quadrature of the flexible ring, its Rayleigh damping and, with a ``cutoff``, the reduction to the modes
 below it plus the static corrections of the mesh loads along the contact lines (:class:`MeshLines`) and at
 further parameter points (``samples``) — over a design box (``design``, :class:`RingDesignSpec`, compressed
-to ``basis_tolerance``), or at the nominal point without one. The flexible-only fields are ignored by the rigid ring, so that one
-table serves both models. Every field is checked on construction (:data:`RingSpec.RULES`,
+to ``basis_tolerance``), or at the nominal point without one. The flexible-only fields are ignored by the
+rigid ring, so that one table serves both models. Every field is checked on construction (:data:`RingSpec.RULES`,
 :mod:`gearsym.spec`); :func:`build_ring` makes the ring component: a
 :class:`~components.ring.flexible.FlexibleRing`, a :class:`~components.ring.reduction.ReducedRing` or a
 :class:`~components.ring.rigid.RigidRing`.
@@ -166,7 +166,7 @@ class RingSpec(Spec):
         "helix_angle": Angle(minimum=-45.0, maximum=45.0),
         "samples": SubList(RingSampleSpec),
         "design": Sub((RingDesignSpec,), optional=True),
-        "basis_tolerance": Number("1", positive=True, maximum=1.0, optional=True),
+        "basis_tolerance": Number("1", positive=True, maximum=0.5, optional=True),
     }
     DEFAULT_PATH = "ring"
 

@@ -32,7 +32,9 @@ from typing import Any
 import numpy as np
 
 from components.planetary.api import DEFAULT_CONFIGURATION, configuration_path
-from components.planetary.commands import add_configuration_arguments, configuration_overrides
+from components.planetary.commands import (
+    add_configuration_arguments, add_parameter_arguments, configuration_overrides, parameter_values,
+)
 from components.planetary.config import load_stage
 from components.planetary.response import StageResponse, mesh_names, stage_response
 from components.planetary.ring_fields import ring_fields
@@ -40,7 +42,6 @@ from components.planetary.stage import PlanetaryStage, build_stage
 from components.planetary.steady_state import StageSteadyState
 from components.ring.design_box import DesignBox
 from gearsym import ConfigError, Model, modal_analysis
-from gearsym.config import parse_override
 from gearsym.simulation import Simulator, TimeResponse
 from gearsym.static import static_equilibrium
 
@@ -289,10 +290,10 @@ def accuracy_lines(report: Mapping[str, Any]) -> list[str]:
 
 
 def _box_accuracy(args: argparse.Namespace) -> int:
-    values = {key: float(value) for key, value in (parse_override(text) for text in (args.value or []))}
     report = configuration_accuracy(configuration_path(args.config or DEFAULT_CONFIGURATION),
-                                    configuration_overrides(args), interior=args.points, modes=args.modes, errors=values,
-                                    dynamics=not args.static, reference_cutoff=args.reference_cutoff)
+                                    configuration_overrides(args), interior=args.points, modes=args.modes,
+                                    errors=parameter_values(args), dynamics=not args.static,
+                                    reference_cutoff=args.reference_cutoff)
     print(json.dumps(report, indent=2, default=float) if args.json else "\n".join(accuracy_lines(report)))
     return 0 if report["within_targets"] else 1
 
@@ -302,8 +303,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser("box-accuracy", help="the ring reduced over the configuration's design box vs rings "
                                                       "reduced at its test points (corners and interior points)")
     add_configuration_arguments(parser)
-    parser.add_argument("--value", metavar="NAME=VALUE", action="append",
-                        help="a parameter value of both models, e.g. planet1_bearing.e_y=5e-5 (a pin error)")
+    add_parameter_arguments(parser)
     parser.add_argument("--points", type=int, default=4, metavar="N", help="interior test points besides the corners (default 4)")
     parser.add_argument("--modes", type=int, default=30, metavar="N", help="natural frequencies compared (default 30)")
     parser.add_argument("--reference-cutoff", type=float, metavar="HZ", help="cutoff of the references (default the configuration's)")

@@ -100,9 +100,10 @@ SMALL_STAGE = {"ring.axial_order": 2, "ring.radial_order": 2, "ring.max_wave": 6
 
 
 def test_stage_values_inside_the_box_need_no_rebuild_and_outside_are_refused_and_inspect_reports_the_box(capsys):
-    """Parameter values (no rebuild) inside the configuration's design box are accepted, outside it refused naming
-    the parameter, the value and the box; a configuration override moves the nominal point (a rebuild) and must
-    stay inside the box; ``gearsym inspect --json`` reports the box, the basis size and the coordinate count."""
+    """Parameter values (``values=``, ``--value``: no rebuild) inside the configuration's design box are accepted,
+    outside it refused naming the parameter, the value and the box; a configuration override (a rebuild) moves the
+    nominal point and must stay inside the box; ``gearsym inspect --json`` reports the box, the basis size and the
+    coordinate count."""
     model = planetary.load("five_mw", SMALL_STAGE)
     assert model.checked_values({"ring.gamma": 1.135}) == {"ring.gamma": 1.135}
     with pytest.raises(ModelError, match=r"ring.gamma = 1.2 is outside \[1.08, 1.14\]: the design box"):
@@ -111,8 +112,12 @@ def test_stage_values_inside_the_box_need_no_rebuild_and_outside_are_refused_and
         planetary.load("five_mw", {**SMALL_STAGE, "ring.gamma": 1.2})
     parser = argparse.ArgumentParser()
     commands.register(parser.add_subparsers())
-    args = parser.parse_args(["inspect", "--json", "--set=ring.axial_order=2", "--set=ring.radial_order=2",
-                              "--set=ring.max_wave=6", "--set=ring.design={gamma = [1.08, 1.14]}"])
+    small = ["--set=ring.axial_order=2", "--set=ring.radial_order=2", "--set=ring.max_wave=6",
+             "--set=ring.design={gamma = [1.08, 1.14]}"]
+    args = parser.parse_args(["modes", *small, "--value=ring.gamma=1.2"])  # --value: a parameter value
+    with pytest.raises(ModelError, match=r"ring.gamma = 1.2 is outside \[1.08, 1.14\]"):
+        args.handler(args)
+    args = parser.parse_args(["inspect", "--json", *small])
     assert args.handler(args) == 0
     report = json.loads(capsys.readouterr().out)
     basis = report["ring_basis"]

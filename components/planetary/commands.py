@@ -3,7 +3,8 @@
 Registered through the ``gearsym.commands`` entry point. Each is a thin layer over
 :func:`components.planetary.load` and the results it returns: what a command prints, the API returns as
 data. ``--config`` takes a built-in name or a TOML file; ``--set KEY=VALUE`` overrides a configuration key
-(a rebuild), and a misspelt key fails at load, naming itself (exit status 2).
+(a rebuild), and a misspelt key fails at load, naming itself (exit status 2); ``--value NAME=VALUE`` sets a
+parameter of the built model (no rebuild), refused naming it if outside its valid range (a design box).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 
 from components.planetary.api import DEFAULT_CONFIGURATION, RING_MODELS, load
 from components.planetary.results import SteadyState, save_figure
+from gearsym import ConfigError
 from gearsym.config import parse_override
 from gearsym.summary import summarize
 
@@ -22,6 +24,22 @@ from gearsym.summary import summarize
 def configuration_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The ``--set KEY=VALUE`` overrides of the command line."""
     return dict(parse_override(text) for text in (args.set or []))
+
+
+def parameter_values(args: argparse.Namespace) -> dict[str, float]:
+    """The ``--value NAME=VALUE`` parameter values of the command line (no rebuild; checked by the model)."""
+    values = {}
+    for name, value in (parse_override(text) for text in (args.value or [])):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"--value {name}={value!r}: a parameter value must be a number")
+        values[name] = float(value)
+    return values
+
+
+def add_parameter_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--value``: a parameter value of the built model (no rebuild), unlike ``--set`` (a configuration override)."""
+    parser.add_argument("--value", metavar="NAME=VALUE", action="append",
+                        help="a parameter value, no rebuild (gearsym inspect lists them), e.g. ring.gamma=1.2")
 
 
 def add_configuration_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,7 +55,7 @@ def write_steady_state(state: SteadyState, out: Path) -> list[Path]:
 
 def _modes(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args))
-    result = model.modes()
+    result = model.modes(parameter_values(args))
     if args.json:
         print(json.dumps(result.metrics(), indent=2))
         return 0
@@ -88,6 +106,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     """Add ``modes``, ``inspect`` and ``simulate`` to the ``gearsym`` parser."""
     modes = commands.add_parser("modes", help="natural frequencies, mode types and energy shares")
     add_configuration_arguments(modes)
+    add_parameter_arguments(modes)
     modes.add_argument("--json", action="store_true", help="print one JSON object with a list 'modes'")
     modes.set_defaults(handler=_modes)
 

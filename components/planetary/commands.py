@@ -3,9 +3,10 @@
 Registered through the ``gearsym.commands`` entry point. Each is a thin layer over
 :func:`components.planetary.load` and the results it returns: what a command prints, the API returns as
 data. ``--config`` takes a built-in name or a TOML file; ``--set KEY=VALUE`` overrides a configuration key
-(a rebuild), and a misspelt key fails at load, naming itself (exit status 2). Figures are PNG, with ``--svg``
-also SVG (:mod:`components.planetary.stage_figures`); angles on the command line are in degrees, converted to
-radians here.
+(a rebuild), and a misspelt key fails at load, naming itself (exit status 2); ``--value NAME=VALUE`` sets a
+parameter of the built model (no rebuild), refused naming it if outside its valid range (a design box). Figures
+are PNG, with ``--svg`` also SVG (:mod:`components.planetary.stage_figures`); angles on the command line are in
+degrees, converted to radians here.
 """
 
 from __future__ import annotations
@@ -29,6 +30,22 @@ from gearsym.summary import summarize
 def configuration_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The ``--set KEY=VALUE`` overrides of the command line."""
     return dict(parse_override(text) for text in (args.set or []))
+
+
+def parameter_values(args: argparse.Namespace) -> dict[str, float]:
+    """The ``--value NAME=VALUE`` parameter values of the command line (no rebuild; checked by the model)."""
+    values = {}
+    for name, value in (parse_override(text) for text in (args.value or [])):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"--value {name}={value!r}: a parameter value must be a number")
+        values[name] = float(value)
+    return values
+
+
+def add_parameter_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--value``: a parameter value of the built model (no rebuild), unlike ``--set`` (a configuration override)."""
+    parser.add_argument("--value", metavar="NAME=VALUE", action="append",
+                        help="a parameter value, no rebuild (gearsym inspect lists them), e.g. ring.gamma=1.2")
 
 
 def add_configuration_arguments(parser: argparse.ArgumentParser) -> None:
@@ -87,7 +104,7 @@ def _modes(args: argparse.Namespace) -> int:
     if args.animate is not None and not args.plot:
         raise ConfigError(f"--animate {args.animate}: the animation is written with the sheet, give --plot DIR")
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args))
-    result = model.modes()
+    result = model.modes(parameter_values(args))
     if args.animate is not None and args.animate > len(result.modes):
         raise ConfigError(f"--animate {args.animate}: the rule is a mode number 1 … {len(result.modes)}")
     written = []
@@ -109,7 +126,15 @@ def _modes(args: argparse.Namespace) -> int:
 def _inspect(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args))
     summary = summarize(model.model)
-    print(json.dumps(summary.to_dict(), indent=2) if args.json else summary.to_text())
+    ring = model.stage.ring.basis_report() if hasattr(model.stage.ring, "basis_report") else None
+    if args.json:
+        print(json.dumps({**summary.to_dict(), **({"ring_basis": ring} if ring else {})}, indent=2))
+        return 0
+    print(summary.to_text())
+    if ring:
+        box = ", ".join(f"{n} {lo:g}–{hi:g}" for n, (lo, hi) in ring["box"].items()) if ring["box"] else "none (one point)"
+        print(f"ring basis: {ring['basis_size']} coordinates ({ring['corrections']} static corrections), cutoff "
+              f"{ring['cutoff_hz']:g} Hz, tolerance {ring['tolerance']:g}, design box: {box}")
     return 0
 
 
@@ -165,6 +190,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     """Add ``modes``, ``inspect``, ``simulate`` and ``signal`` to the ``gearsym`` parser."""
     modes = commands.add_parser("modes", help="natural frequencies, mode types and energy shares")
     add_configuration_arguments(modes)
+    add_parameter_arguments(modes)
     modes.add_argument("--json", action="store_true", help="print one JSON object with a list 'modes'")
     modes.add_argument("--plot", metavar="DIR", help="write mode_sheet.png: the shapes of the first 12 modes")
     modes.add_argument("--animate", type=positive_integer, metavar="K",

@@ -259,11 +259,14 @@ class _StageBuilder:
 
     def _mesh_lines(self) -> MeshLines:
         """The ring–planet contact lines: on the ring's operating pitch circle, at the planets, along their helix, the
-        meshes acting along them or at their midpoints (``ring_planet.contact``)."""
+        meshes acting along them or at their midpoints (``ring_planet.contact``), each loaded along its mesh's contact
+        normal (the only direction a mesh force has)."""
         gear = self.spec.gears.ring
         angles = tuple(float(a) for a in 2 * np.pi * np.arange(self.spec.planets) / self.spec.planets)
+        normals = tuple(tuple(float(c) for c in mesh_geometry(self.ring_pair, psi, drive_side=self.drive_side).normal)
+                        for psi in angles)
         return MeshLines(self.ring_pair.operating_pitch_radius(gear), angles, self.spec.gears.hand * gear.helix_angle,
-                         self.spec.ring_planet.contact)
+                         self.spec.ring_planet.contact, normals)
 
     # -- planets and meshes
     def _planet_masses(self) -> tuple[float, float, float]:

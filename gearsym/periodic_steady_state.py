@@ -306,22 +306,43 @@ class PeriodicSteadyState:
         return HarmonicSteadyState(grid, period, p, c[:, :, 0], response, floquet, list(balance.iterations), seconds)
 
 
+def _series_at(result: HarmonicSteadyState, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x(t), ẋ(t) (times × coordinates) of the truncated series x(t) = Σ_h w_h Re(c_h e^{ihωt}) at any instants."""
+    omega = 2 * math.pi / result.period
+    grid = result.grid
+    basis = np.exp(1j * omega * np.outer(times, grid.orders)) * grid.weights
+    return (basis @ result.harmonics).real, (basis @ grid.derivative(result.harmonics, omega)).real
+
+
 def spring_forces_at(steady_state: PeriodicSteadyState, result: HarmonicSteadyState, times: np.ndarray) -> np.ndarray:
     """F_i(t) of the excited springs at any instants ``times`` [s] (rows) from the harmonics of ``result``.
 
     x(t) = Σ_h w_h Re(c_h e^{ihωt}) is summed directly and k(t), e(t) evaluated exactly, so the forces are those of
     the truncated series between the N instants too (e.g. to compare solutions of different H on one grid).
     """
+    times = np.asarray(times, dtype=float).ravel()
+    x, v = _series_at(result, times)
+    return _spring_forces(steady_state, result, times, x, v)
+
+
+def _spring_forces(steady_state: PeriodicSteadyState, result: HarmonicSteadyState, times: np.ndarray,
+                   x: np.ndarray, v: np.ndarray) -> np.ndarray:
     data = steady_state.numeric_data(result.parameter_values)
     P, s, damping = (data[name] for name in ("A", "s", "damping"))
+    k, e = (dense(a) for a in steady_state.springs.excitation.map(len(times))(ca.DM(times).T, result.parameter_values))
+    return k.T * (s.T + x @ P + e.T) + damping.T * (v @ P)
+
+
+def response_at(steady_state: PeriodicSteadyState, result: HarmonicSteadyState, times: np.ndarray) -> TimeResponse:
+    """The steady state ``result`` as a :class:`gearsym.simulation.TimeResponse` at any instants ``times`` [s]
+    (e.g. several periods at a chosen output rate): x, ẋ and the spring forces of the truncated series there."""
     times = np.asarray(times, dtype=float).ravel()
-    omega = 2 * math.pi / result.period
-    grid = result.grid
-    basis = np.exp(1j * omega * np.outer(times, grid.orders)) * grid.weights
-    y = (basis @ (result.harmonics @ P)).real
-    rate = (basis @ (grid.derivative(result.harmonics, omega) @ P)).real
-    k, e = (dense(v) for v in steady_state.springs.excitation.map(len(times))(ca.DM(times).T, result.parameter_values))
-    return k.T * (s.T + y + e.T) + damping.T * rate
+    x, v = _series_at(result, times)
+    record = result.response
+    step = float(times[1] - times[0]) if len(times) > 1 else record.step
+    return TimeResponse(times, x, v, _spring_forces(steady_state, result, times, x, v), list(record.spring_names),
+                        list(record.coordinate_names), record.static_displacement, dict(record.static_spring_forces),
+                        record.scheme, step, record.run_seconds, record.compile_seconds, dict(record.info))
 
 
 def harmonic_steady_state(model: Model, values: Mapping[str, float] | None = None, period: float | ca.SX = 1.0,
@@ -335,4 +356,4 @@ def harmonic_steady_state(model: Model, values: Mapping[str, float] | None = Non
 
 
 __all__ = ["DEFAULT_HARMONICS", "HarmonicSteadyState", "PeriodicSteadyState", "SteadyStateExpressions",
-           "harmonic_steady_state", "spring_forces_at"]
+           "harmonic_steady_state", "response_at", "spring_forces_at"]

@@ -15,10 +15,18 @@ made). :class:`PlanetaryModel` holds the spec, the built stage and the assembled
 Parameter values (``values={"operating.carrier_speed": -1.0}``) change a built model without rebuilding;
 configuration overrides (``{"ring.cutoff": 3000.0}``, ``{"stage.planets": 4}``) change what is built.
 
-The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS` (``"time"``: the
-periodic solution of the time-domain dynamics by the one-period monodromy, :meth:`gearsym.simulation.Simulator.periodic`);
-a method is a function ``(model, values, *, periods, outputs_per_period, **options) -> (StageResponse, settings)``,
-so a frequency-domain method plugs in by name.
+The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS`:
+
+* ``"harmonic"`` (the default): harmonic balance in the mesh harmonics
+  (:func:`components.planetary.steady_state.harmonic_method`, docs/numerics.md, §Frequency-domain steady state).
+  It is the default because it is both faster and more accurate: on the flexible 5-MW stage its mesh forces are
+  within 0.15 % of their dynamic part of HHT at 4096 steps per period, where the time-domain default (HHT at
+  1024 steps) is 0.8 % off, at about 1/85 of the monodromy's time; and its results are differentiable
+  (:meth:`PlanetaryModel.sensitivity`). It solves the linear model: meshes with loss of contact need ``"time"``.
+* ``"time"``: the periodic solution of the time-domain dynamics by the one-period monodromy
+  (:meth:`gearsym.simulation.Simulator.periodic`).
+
+A method is a function ``(model, values, *, periods, outputs_per_period, **options) -> (StageResponse, settings)``.
 
 The built-in configurations ship in ``components/planetary/configs`` (:func:`builtin_configurations`).
 """
@@ -39,10 +47,14 @@ from typing import Any, Protocol
 from components.planetary.mode_types import classify_modes
 from components.planetary.response import StageResponse, stage_response
 from components.planetary.results import ModesResult, SteadyState
+from components.planetary.sensitivity import SensitivityResult, steady_state_sensitivity
 from components.planetary.spec import LumpedRingSpec, StageSpec
 from components.planetary.config import load_stage
 from components.planetary.stage import PlanetaryStage, build_stage
+from components.planetary.steady_metrics import SteadyMetrics
+from components.planetary.steady_state import StageSteadyState, harmonic_method
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
+from gearsym.periodic_steady_state import DEFAULT_HARMONICS
 from gearsym.simulation import Simulator
 
 #: The configuration used when none is named (``gearsym run``, ``gearsym modes`` …).
@@ -57,6 +69,10 @@ DEFAULT_RING_CUTOFF = 2000.0
 DEFAULT_STEPS_PER_PERIOD = 1024
 #: Mesh periods of a steady state when neither ``periods`` nor ``duration`` is given.
 DEFAULT_PERIODS = 2
+#: The steady-state method when none is named (module docstring: faster and more accurate than "time").
+DEFAULT_STEADY_STATE_METHOD = "harmonic"
+#: Options only the time-domain method takes: given without a ``method``, they choose ``"time"``.
+TIME_DOMAIN_OPTIONS = frozenset({"scheme", "steps_per_period", "alpha", "threads"})
 
 
 # ------------------------------------------------------------------------------ configurations
@@ -153,6 +169,8 @@ class PlanetaryModel:
         self.stage, self.model = build(spec)
         self.build_seconds = time.perf_counter() - start
         self._simulators: dict[str, Simulator] = {}
+        self._harmonic: dict[tuple[Any, ...], StageSteadyState] = {}
+        self._steady_metrics: dict[int, SteadyMetrics] = {}
 
     def __repr__(self) -> str:
         return f"PlanetaryModel({self.spec.name!r} from {self.source}: {self.model.size} coordinates)"
@@ -190,6 +208,23 @@ class PlanetaryModel:
             self._simulators[scheme] = Simulator(self.model, scheme)
         return self._simulators[scheme]
 
+    def harmonic_steady_state(self, harmonics: int | None = None, **options: Any) -> StageSteadyState:
+        """The stage's harmonic-balance steady state in ``harmonics`` harmonics (default
+        :data:`gearsym.periodic_steady_state.DEFAULT_HARMONICS`), built once per H and ``options`` (those of
+        :class:`gearsym.periodic_steady_state.PeriodicSteadyState`: check_stability, tolerance, samples …)."""
+        key = (harmonics or DEFAULT_HARMONICS, tuple(sorted(options.items())))
+        if key not in self._harmonic:
+            self._harmonic[key] = StageSteadyState(self.stage, self.model, key[0], **options)
+        return self._harmonic[key]
+
+    def steady_metrics(self, harmonics: int | None = None) -> SteadyMetrics:
+        """The steady-state metrics as CasADi Functions of the parameters (:class:`SteadyMetrics`), on the
+        Floquet-checked harmonic-balance steady state in ``harmonics`` harmonics; built once per H."""
+        key = harmonics or DEFAULT_HARMONICS
+        if key not in self._steady_metrics:
+            self._steady_metrics[key] = SteadyMetrics(self.harmonic_steady_state(key))
+        return self._steady_metrics[key]
+
     # -------------------------------------------------------------- analyses
     def modes(self, values: Mapping[str, float] | None = None, count: int | None = None) -> ModesResult:
         """The lowest ``count`` modes (all if None) at the parameter values, classified by type."""
@@ -201,11 +236,15 @@ class PlanetaryModel:
         return ModesResult(self.spec, self.source, values, self.model.name, self.model.size, modes, types)
 
     def simulate(self, values: Mapping[str, float] | None = None, *, periods: int | None = None,
-                 duration: float | None = None, method: str = "time", outputs_per_period: int = 128,
+                 duration: float | None = None, method: str | None = None, outputs_per_period: int = 128,
                  **options: Any) -> SteadyState:
         """The periodic steady state at the parameter values, recorded over ``periods`` mesh periods (default 2)
         or at least ``duration`` seconds; ``method`` from :data:`STEADY_STATE_METHODS`, ``options`` its own
-        (``"time"``: ``scheme`` "hht" | "rk4", ``steps_per_period``, ``alpha``, ``threads``)."""
+        (``"harmonic"``: ``harmonics``, ``check_stability``, ``tolerance``; ``"time"``: ``scheme`` "hht" | "rk4",
+        ``steps_per_period``, ``alpha``, ``threads``). ``method`` None: ``"time"`` if a time-domain option
+        (:data:`TIME_DOMAIN_OPTIONS`) is given, else :data:`DEFAULT_STEADY_STATE_METHOD`."""
+        if method is None:
+            method = "time" if TIME_DOMAIN_OPTIONS & set(options) else DEFAULT_STEADY_STATE_METHOD
         if method not in STEADY_STATE_METHODS:
             raise AnalysisError(f"method {method!r}: unknown steady-state method; use one of {sorted(STEADY_STATE_METHODS)}")
         if periods is not None and duration is not None:
@@ -225,6 +264,15 @@ class PlanetaryModel:
         seconds = {"build": self.build_seconds, **settings.pop("seconds", {}), "total": time.perf_counter() - start}
         return SteadyState(self.spec, self.source, values, self.model.name, self.model.size, method, settings,
                            frequency, periods, response, self.stage, seconds)
+
+    def sensitivity(self, of: Sequence[str], wrt: Sequence[str], values: Mapping[str, float] | None = None,
+                    check: bool = False, *, harmonics: int | None = None, relative_step: float = 1e-4
+                    ) -> SensitivityResult:
+        """Exact derivatives of steady-state metrics ``of`` with respect to parameters ``wrt`` at ``values``
+        (:func:`components.planetary.sensitivity.steady_state_sensitivity`: AD through the harmonic balance;
+        ``check``: each against Richardson central differences of the same method, step ``relative_step``·|z|)."""
+        return steady_state_sensitivity(self, list(of), list(wrt), self.checked_values(values), check,
+                                        harmonics=harmonics, relative_step=relative_step)
 
     def sweep(self, points: Sequence[Mapping[str, float]], executor: Any = None, *, progress: bool = True,
               **run: Any) -> list[dict[str, Any]]:
@@ -263,7 +311,7 @@ def time_domain(model: PlanetaryModel, values: Mapping[str, float], *, periods: 
 
 
 #: name → steady-state method (module docstring).
-STEADY_STATE_METHODS: dict[str, SteadyStateMethod] = {"time": time_domain}
+STEADY_STATE_METHODS: dict[str, SteadyStateMethod] = {"harmonic": harmonic_method, "time": time_domain}
 
 
 # ------------------------------------------------------------------------------ sweeps in workers

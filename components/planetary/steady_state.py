@@ -11,16 +11,19 @@ N instants of the period; the same definitions as the time-domain :func:`compone
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
+from typing import Any
 
-from components.planetary.metrics import dynamic_factor, load_sharing_coefficient
 import numpy as np
 
+from components.planetary.metrics import dynamic_factor, load_sharing_coefficient
 from components.planetary.response import MESH_TYPES, StageResponse, mesh_names
 from components.planetary.stage import PlanetaryStage
 from gearsym import Model, ca
+from gearsym.harmonic_balance import SOLVER_TOLERANCE
 from gearsym.harmonic_callbacks import BufferedFunction
-from gearsym.periodic_steady_state import DEFAULT_HARMONICS, HarmonicSteadyState, PeriodicSteadyState
+from gearsym.periodic_steady_state import DEFAULT_HARMONICS, HarmonicSteadyState, PeriodicSteadyState, response_at
 
 SPEED = "operating.carrier_speed"
 
@@ -84,6 +87,18 @@ class StageSteadyState:
         )
         return response, steady
 
+    def recorded(self, response: StageResponse, steady: HarmonicSteadyState, periods: int,
+                 outputs_per_period: int) -> StageResponse:
+        """``response`` with its record resampled: ``periods`` periods at ``outputs_per_period`` instants each,
+        from the harmonic series (exact for the truncated series); the metrics stay those of the N instants."""
+        if outputs_per_period < 1 or periods < 1:
+            raise ValueError(f"periods = {periods}, outputs_per_period = {outputs_per_period}: both must be ≥ 1")
+        times = steady.period * np.arange(periods * outputs_per_period) / outputs_per_period
+        record = response_at(self.steady, steady, times)
+        forces = {kind: record.spring_forces[:, rows] for kind, rows in self.rows.items()}
+        return StageResponse(times, forces, dict(response.static_force), dict(response.dynamic_factor),
+                             dict(response.load_sharing), record)
+
 
 def harmonic_stage_response(stage: PlanetaryStage, model: Model, values: Mapping[str, float] | None = None,
                             harmonics: int = DEFAULT_HARMONICS, **options) -> StageResponse:
@@ -95,4 +110,27 @@ def harmonic_stage_response(stage: PlanetaryStage, model: Model, values: Mapping
     return StageSteadyState(stage, model, harmonics, **options).solve(values)[0]
 
 
-__all__ = ["SPEED", "StageSteadyState", "harmonic_stage_response", "mesh_period"]
+def harmonic_method(model: Any, values: Mapping[str, float], *, periods: int, outputs_per_period: int,
+                    harmonics: int = DEFAULT_HARMONICS, check_stability: bool = True,
+                    tolerance: float = SOLVER_TOLERANCE) -> tuple[StageResponse, dict[str, Any]]:
+    """The steady-state method ``"harmonic"`` of :class:`components.planetary.api.PlanetaryModel` (module docstring).
+
+    ``model``: the planetary model (its :meth:`~components.planetary.api.PlanetaryModel.harmonic_steady_state` is
+    built once per H and options); ``harmonics``: H (default :data:`gearsym.periodic_steady_state.DEFAULT_HARMONICS`,
+    the mesh forces within 0.1 % of their dynamic part); ``check_stability``: the Floquet check (an unstable design
+    is refused); ``tolerance``: of the reduced linear solves. The dynamic factor and load sharing are read on the
+    N = 8H instants of the period; the record holds ``periods`` periods at ``outputs_per_period`` instants.
+    """
+    start = time.perf_counter()
+    steady = model.harmonic_steady_state(harmonics, check_stability=check_stability, tolerance=tolerance)
+    built = time.perf_counter() - start
+    start = time.perf_counter()
+    response, state = steady.solve(values)
+    record = steady.recorded(response, state, periods, outputs_per_period)
+    settings = {"harmonics": state.grid.harmonics, "samples": state.grid.samples,
+                "gmres_iterations": list(state.iterations),
+                "seconds": {"setup": built, "run": time.perf_counter() - start}}
+    return record, settings
+
+
+__all__ = ["SPEED", "StageSteadyState", "harmonic_method", "harmonic_stage_response", "mesh_period"]

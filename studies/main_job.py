@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from components.planetary import load
+from components.planetary.api import describe_method
 from components.planetary.commands import write_steady_state
 from components.planetary.results import save_figure
 from gearsym.results import write_text_atomic
@@ -56,7 +57,7 @@ def run_main_job(config: str | Path, overrides: Mapping[str, Any], out: Path) ->
         lines += [
             "## Dynamic response (periodic steady state)",
             "",
-            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; scheme {m['scheme']}, step {m['step_s']:.4g} s.",
+            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; {describe_method(m)}.",
             "",
             "| mesh type | dynamic factor | load-sharing coefficient | static mesh force [kN] | max mesh force [kN] |",
             "|:---|---:|---:|---:|---:|",

@@ -155,8 +155,8 @@ def test_bad_sources_options_and_methods_are_named(lin_parker, tmp_path):
         planetary.load("lin_parker_1999", ring="rigid")
     with pytest.raises(ConfigError, match=r"ring\.gamm: unknown key"):
         planetary.load("five_mw", {"ring.gamm": 1.2})
-    with pytest.raises(AnalysisError, match=r"method 'harmonic': unknown steady-state method; use one of \['time'\]"):
-        lin_parker.simulate(method="harmonic")
+    with pytest.raises(AnalysisError, match=r"method 'fourier': unknown steady-state method; use one of \['harmonic', 'time'\]"):
+        lin_parker.simulate(method="fourier")
     with pytest.raises(ModelError, match="the mesh frequency needs"):
         lin_parker.mesh_frequency()
 

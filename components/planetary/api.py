@@ -34,6 +34,7 @@ The built-in configurations ship in ``components/planetary/configs`` (:func:`bui
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import threading
 import time
@@ -247,6 +248,11 @@ class PlanetaryModel:
             method = "time" if TIME_DOMAIN_OPTIONS & set(options) else DEFAULT_STEADY_STATE_METHOD
         if method not in STEADY_STATE_METHODS:
             raise AnalysisError(f"method {method!r}: unknown steady-state method; use one of {sorted(STEADY_STATE_METHODS)}")
+        accepted = method_options(STEADY_STATE_METHODS[method])
+        unknown = sorted(set(options) - accepted)
+        if unknown:
+            raise AnalysisError(f"options {unknown} are not options of the steady-state method {method!r}; "
+                                f"its options: {sorted(accepted)}")
         if periods is not None and duration is not None:
             raise AnalysisError("give periods or duration, not both")
         if duration is not None and not duration > 0:
@@ -308,6 +314,19 @@ def time_domain(model: PlanetaryModel, values: Mapping[str, float], *, periods: 
     record = response.response
     return response, {"scheme": scheme, "step_s": record.step, "steps_per_period": record.info["steps_per_period"],
                       "seconds": {"compile": compiled, "run": time.perf_counter() - start}}
+
+
+def describe_method(metrics: Mapping[str, Any]) -> str:
+    """How a steady state was computed, in words, from its :meth:`SteadyState.metrics`."""
+    if metrics["method"] == "time":
+        return f"scheme {metrics['scheme']}, step {metrics['step_s']:.4g} s"
+    return f"harmonic balance, H = {metrics['harmonics']} ({metrics['samples']} instants per period)"
+
+
+def method_options(method: SteadyStateMethod) -> set[str]:
+    """The names of a steady-state method's own options (its keyword-only parameters but periods, outputs_per_period)."""
+    parameters = inspect.signature(method).parameters.values()
+    return {p.name for p in parameters if p.kind == p.KEYWORD_ONLY} - {"periods", "outputs_per_period"}
 
 
 #: name → steady-state method (module docstring).

@@ -1,4 +1,4 @@
-"""The model commands of the ``gearsym`` CLI — ``modes``, ``inspect``, ``simulate`` — on the planetary API.
+"""The model commands of the ``gearsym`` CLI — ``modes``, ``inspect``, ``simulate``, ``sensitivity`` — on the planetary API.
 
 Registered through the ``gearsym.commands`` entry point. Each is a thin layer over
 :func:`components.planetary.load` and the results it returns: what a command prints, the API returns as
@@ -13,9 +13,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-from components.planetary.api import DEFAULT_CONFIGURATION, RING_MODELS, load
+from components.planetary.api import DEFAULT_CONFIGURATION, DEFAULT_STEADY_STATE_METHOD, RING_MODELS, describe_method, load
 from components.planetary.results import SteadyState, save_figure
+from gearsym import ConfigError
 from gearsym.config import parse_override
+from gearsym.periodic_steady_state import DEFAULT_HARMONICS
 from gearsym.summary import summarize
 
 
@@ -57,14 +59,20 @@ def _inspect(args: argparse.Namespace) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args), ring=args.ring)
-    state = model.simulate(periods=args.periods, duration=args.duration, scheme=args.scheme)
+    method = args.method or ("time" if args.scheme else DEFAULT_STEADY_STATE_METHOD)
+    if method == "harmonic" and args.scheme:
+        raise ConfigError("--scheme chooses the time integrator: it needs --method time")
+    options = {"scheme": args.scheme or "hht"} if method == "time" else {}
+    state = model.simulate(periods=args.periods, duration=args.duration, method=method, **options)
     metrics = state.metrics()
     written = write_steady_state(state, Path(args.out)) if args.out else []
     if args.json:
         print(json.dumps({**metrics, "seconds": state.seconds}, indent=2))
         return 0
     print(f"{metrics['model']}: {metrics['coordinates']} coordinates, {metrics['ring']} ring, f_m = {metrics['mesh_frequency_hz']:.3f} Hz")
-    print(f"scheme {metrics['scheme']}, step {metrics['step_s']:.4g} s, periodic steady state over {metrics['periods']} mesh periods")
+    floquet = metrics.get("floquet_multiplier_max")
+    print(f"{describe_method(metrics)}, periodic steady state over {metrics['periods']} mesh periods"
+          + (f", largest Floquet multiplier {floquet:.6f}" if floquet is not None else ""))
     for kind in ("sun_planet", "ring_planet"):
         print(f"  {kind:<12} dynamic factor {metrics['dynamic_factor'][kind]:.4f}   load sharing {metrics['load_sharing'][kind]:.4f}"
               f"   static force {metrics['static_mesh_force_N'][kind] / 1e3:.1f} kN")
@@ -76,8 +84,23 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _names(text: str) -> list[str]:
+    return [name.strip() for name in text.split(",") if name.strip()]
+
+
+def _sensitivity(args: argparse.Namespace) -> int:
+    model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args), ring=args.ring)
+    result = model.sensitivity(_names(args.of), _names(args.wrt), check=args.check, harmonics=args.harmonics,
+                               relative_step=args.step)
+    written = [result.to_json(Path(args.out) / "sensitivity.json")] if args.out else []
+    print(json.dumps(result.to_dict(), indent=2) if args.json else result.to_text())
+    for path in written:
+        print(f"written: {path}")
+    return 0
+
+
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add ``modes``, ``inspect`` and ``simulate`` to the ``gearsym`` parser."""
+    """Add ``modes``, ``inspect``, ``simulate`` and ``sensitivity`` to the ``gearsym`` parser."""
     modes = commands.add_parser("modes", help="natural frequencies, mode types and energy shares")
     add_configuration_arguments(modes)
     modes.add_argument("--json", action="store_true", help="print one JSON object with a list 'modes'")
@@ -94,7 +117,25 @@ def register(commands: argparse._SubParsersAction) -> None:
     span = simulate.add_mutually_exclusive_group()
     span.add_argument("--periods", type=int, help="mesh periods to record (default 2)")
     span.add_argument("--duration", type=float, help="seconds to record (rounded up to whole mesh periods)")
-    simulate.add_argument("--scheme", default="hht", choices=["hht", "rk4"], help="integration scheme (default hht)")
+    simulate.add_argument("--method", choices=["harmonic", "time"],
+                          help=f"steady-state method: harmonic balance or the time-domain monodromy (default {DEFAULT_STEADY_STATE_METHOD})")
+    simulate.add_argument("--scheme", choices=["hht", "rk4"], help="time integration scheme of --method time (default hht)")
     simulate.add_argument("--json", action="store_true", help="print one JSON object with the metrics")
     simulate.add_argument("--out", metavar="DIR", help="write mesh_forces.csv, metrics.json, the figure (and ring_fields.csv)")
     simulate.set_defaults(handler=_simulate)
+
+    sensitivity = commands.add_parser(
+        "sensitivity", help="exact derivatives of steady-state metrics with respect to model parameters")
+    add_configuration_arguments(sensitivity)
+    sensitivity.add_argument("--ring", help=f"ring model: {' | '.join(RING_MODELS)} (default: the configuration's)")
+    sensitivity.add_argument("--of", required=True, metavar="METRIC[,METRIC]",
+                             help="metrics: dynamic_factor.<type>, load_sharing.<type> (':ks' smooth), ring_von_mises, "
+                                  "ring_deformation, mesh_force_amplitude.<mesh>.<h>; <type> sun_planet | ring_planet")
+    sensitivity.add_argument("--wrt", required=True, metavar="PARAM[,PARAM]", help="model parameters (gearsym inspect lists them)")
+    sensitivity.add_argument("--check", action="store_true", help="compare each derivative with central differences")
+    sensitivity.add_argument("--step", type=float, default=1e-4, metavar="EPS",
+                             help="relative step of the --check differences, h = EPS·|z| (default 1e-4)")
+    sensitivity.add_argument("--harmonics", type=int, metavar="H", help=f"harmonics of the steady state (default {DEFAULT_HARMONICS})")
+    sensitivity.add_argument("--json", action="store_true", help="print one JSON object")
+    sensitivity.add_argument("--out", metavar="DIR", help="write sensitivity.json")
+    sensitivity.set_defaults(handler=_sensitivity)

@@ -427,6 +427,7 @@ def run_benchmark(
     overrides: Mapping[str, Any] | None = None,
     blas_threads: int | None = 1,
     crosscheck_span: float = CROSSCHECK_SPAN,
+    steady_state: bool = True,
     log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run the benchmark (module docstring) and return its data.
@@ -439,6 +440,9 @@ def run_benchmark(
     ``methods``: a subset of :data:`METHODS` (gearsym HHT is always run: the ratios are against it).
     ``blas_threads``: limit of the BLAS thread pools during the benchmark (None: leave them); on a loaded
     2-core machine multi-threaded OpenBLAS made a 152 × 152 inverse ~1000× slower.
+    ``steady_state``: also benchmark the periodic steady state (harmonic balance against the monodromy and SciPy
+    RK45 to periodicity, :func:`studies.bench_steady_state.run_steady_state_benchmark`, same quick mode), under
+    the key ``periodic_steady_state``.
     """
     if start not in STARTS:
         raise AnalysisError(f"unknown start {start!r}; use one of {list(STARTS)}")
@@ -461,6 +465,11 @@ def run_benchmark(
     with _blas_limit(blas_threads), tempfile.TemporaryDirectory(prefix="gearsym-bench-") as folder:
         data = _benchmark(spec, source, duration, repeats, tolerance, budget_s, set(methods) | {"gearsym_hht"},
                           crosscheck_span, Path(folder), lambda m: say(f"[{clock():6.1f} s] {m}"), starts)
+        if steady_state:
+            from studies.bench_steady_state import run_steady_state_benchmark
+
+            data["periodic_steady_state"] = run_steady_state_benchmark(
+                str(config), ring, quick=quick, overrides=overrides, log=lambda m: say(f"[{clock():6.1f} s] {m}"))
         data["machine"] = machine_info(blas_threads)  # load average at the end too
         data["machine"]["load_average_at_start"] = data.pop("_load_at_start")
     data["quick"] = quick
@@ -1039,6 +1048,10 @@ def format_report(data: dict[str, Any]) -> str:
                      f"{v['relation']} {v['bound']:g}: {'met' if v['met'] else 'NOT met'}")
     lines.append(f"  {'a cached run compiles nothing':<68} {'yes' if t['cached_run_compiles_nothing']['value'] else 'no':>8}: "
                  f"{'met' if t['cached_run_compiles_nothing']['met'] else 'NOT met'}")
+    if "periodic_steady_state" in data:
+        from studies.bench_steady_state import format_report as steady_state_report
+
+        lines.append(steady_state_report(data["periodic_steady_state"]))
     lines.append(f"total {data['total_s']:.0f} s")
     return "\n".join(lines)
 
@@ -1108,6 +1121,8 @@ def add_arguments(parser) -> None:
                         help="initial state of every method: the periodic steady state (default) or rest in the static equilibrium")
     parser.add_argument("--one-start", action="store_true", help="run only --start (default: the other start too, reported alongside)")
     parser.add_argument("--quick", action="store_true", help="CI mode: duration <= 0.1 s, one repeat, short budgets")
+    parser.add_argument("--no-steady-state", action="store_true",
+                        help="skip the periodic-steady-state benchmark (harmonic balance vs monodromy and RK45)")
     parser.add_argument("--json", action="store_true", help="print the benchmark data as one JSON object")
     parser.add_argument("--out", metavar="DIR", help="write bench.json into DIR")
 
@@ -1122,7 +1137,7 @@ def handle(args) -> int:
     overrides = dict(parse_override(text) for text in (args.set or []))
     data = run_benchmark(args.config, args.ring, args.duration, args.repeats, start=getattr(args, "start", "steady"),
                          both_starts=not getattr(args, "one_start", False), quick=args.quick, overrides=overrides,
-                         log=lambda message: print(message, file=sys.stderr, flush=True))
+                         steady_state=not getattr(args, "no_steady_state", False), log=lambda message: print(message, file=sys.stderr, flush=True))
     written = write_benchmark(data, Path(args.out)) if args.out else None
     print(json.dumps(data, indent=2, default=float) if args.json else format_report(data))
     if written and not args.json:

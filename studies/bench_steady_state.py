@@ -63,7 +63,10 @@ PERIODICITY = 5e-3
 RK45_RTOL = 1e-6
 #: Samples per period at which RK45's mesh forces are compared.
 RK45_SAMPLES = 64
-TARGETS = {"speedup_vs_monodromy": 20.0, "speedup_vs_scipy_rk45_to_periodicity": 1000.0, "steady_state_with_gradient_s": 0.2}
+TARGETS = {"speedup_vs_monodromy": 20.0, "speedup_vs_monodromy_with_gradient": 20.0,
+           "speedup_vs_scipy_rk45_to_periodicity": 1000.0, "steady_state_with_gradient_s": 0.2}
+#: Quick mode (CI): one repeat, the RK45 baseline within this budget [s] (extrapolated beyond).
+QUICK_BUDGET_S = 15.0
 
 
 
@@ -92,22 +95,24 @@ def run_steady_state_benchmark(
     *,
     harmonics: int = DEFAULT_HARMONICS,
     values: Mapping[str, float] | None = None,
+    overrides: Mapping[str, Any] | None = None,
     budget_s: float = 600.0,
     quick: bool = False,
     log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run the benchmark (module docstring) and return its data (JSON-ready; the ``periodic_steady_state`` block).
 
-    ``quick``: 2 repeats, the RK45 baseline within 60 s (extrapolated beyond), no 4096-step accuracy reference.
+    ``quick``: one repeat, the RK45 baseline within :data:`QUICK_BUDGET_S` (extrapolated beyond), no 4096-step
+    accuracy reference. ``overrides``: configuration keys (as ``gearsym bench --set``).
     Besides wall times, the harmonic-balance runs record their CPU time (``cpu_s``: on a loaded machine, the time
     the process actually computed).
     """
     say = log or (lambda message: None)
     if quick:
-        repeats, budget_s = min(repeats, 2), min(budget_s, 60.0)
+        repeats, budget_s = 1, min(budget_s, QUICK_BUDGET_S)
     values = {"planet1_bearing.e_y": 5e-5, **dict(values or {})}
     start_all = time.perf_counter()
-    loaded = planetary.load(config, ring=ring)
+    loaded = planetary.load(config, overrides, ring=ring)
     stage, model = loaded.stage, loaded.model
     period = 1.0 / stage.mesh_frequency()
     out: dict[str, Any] = {"config": config, "ring": ring, "values": values, "harmonics": harmonics,
@@ -178,7 +183,7 @@ def run_steady_state_benchmark(
     out["speedup_vs_monodromy"] = float(np.median(pairs))
     out["speedup_vs_monodromy_with_floquet"] = out["monodromy"]["median_s"] / (
         out["harmonic_balance"]["median_s"] + out["floquet"]["median_s"])
-    out["gradient_speedup_vs_monodromy"] = out["monodromy"]["median_s"] / out["harmonic_balance_with_gradient"]["median_s"]
+    out["speedup_vs_monodromy_with_gradient"] = out["monodromy"]["median_s"] / out["harmonic_balance_with_gradient"]["median_s"]
 
     if not quick:
         say(f"accuracy reference: HHT at {REFERENCE_STEPS} steps per period")
@@ -199,10 +204,12 @@ def run_steady_state_benchmark(
         f"{PERIODICITY:.1%} of their dynamic part (budget {budget_s:g} s)")
     out["scipy_rk45_to_periodicity"] = rk45_to_periodicity(linear_dynamics(model, values), period, budget_s, say)
     out["speedup_vs_scipy_rk45_to_periodicity"] = out["scipy_rk45_to_periodicity"]["seconds"] / out["harmonic_balance"]["median_s"]
-    out["gradient_speedup_vs_scipy_rk45_to_periodicity"] = (out["scipy_rk45_to_periodicity"]["seconds"]
+    out["speedup_vs_scipy_rk45_to_periodicity_with_gradient"] = (out["scipy_rk45_to_periodicity"]["seconds"]
                                                             / out["harmonic_balance_with_gradient"]["median_s"])
     out["targets"] = {
         "speedup_vs_monodromy": _target(out["speedup_vs_monodromy"], TARGETS["speedup_vs_monodromy"], "≥"),
+        "speedup_vs_monodromy_with_gradient": _target(out["speedup_vs_monodromy_with_gradient"],
+                                                      TARGETS["speedup_vs_monodromy_with_gradient"], "≥"),
         "speedup_vs_scipy_rk45_to_periodicity": _target(out["speedup_vs_scipy_rk45_to_periodicity"],
                                                         TARGETS["speedup_vs_scipy_rk45_to_periodicity"], "≥"),
         "steady_state_with_gradient_s": _target(out["harmonic_balance_with_gradient"]["median_s"],
@@ -284,7 +291,7 @@ def format_report(data: dict[str, Any]) -> str:
         f"CPU {grad['cpu_s'] * 1e3:.1f} ms",
         f"  Floquet check (separately): {data['floquet']['median_s'] * 1e3:.1f} ms, largest |μ| {data['floquet']['largest']:.8f}",
         f"monodromy (HHT {mono['steps_per_period']} steps/period): {mono['median_s']:.2f} s → speedup {data['speedup_vs_monodromy']:.1f}×"
-        f" (with the Floquet check {data['speedup_vs_monodromy_with_floquet']:.1f}×; with the gradient {data['gradient_speedup_vs_monodromy']:.1f}×)",
+        f" (with the Floquet check {data['speedup_vs_monodromy_with_floquet']:.1f}×; with the gradient {data['speedup_vs_monodromy_with_gradient']:.1f}×)",
         f"SciPy RK45 to periodicity: {rk['periods']} periods, {rk['seconds']:.1f} s{' (extrapolated)' if rk['extrapolated'] else ''} → "
         f"speedup {data['speedup_vs_scipy_rk45_to_periodicity']:.0f}×"
         + (f"; its last period is {rk['force_error_vs_harmonic_balance']:.1e} of the dynamic part off the harmonic balance"

@@ -52,7 +52,7 @@ def _bench(args: argparse.Namespace) -> int:
     from studies.bench import format_report, run_benchmark, write_benchmark
 
     data = run_benchmark(args.config, args.ring, args.duration, args.repeats, quick=args.quick, overrides=configuration_overrides(args),
-                         start=args.start, log=lambda message: print(message, file=sys.stderr, flush=True))
+                         start=args.start, steady_state=not args.no_steady_state, log=lambda message: print(message, file=sys.stderr, flush=True))
     written = write_benchmark(data, Path(args.out)) if args.out else None
     print(json.dumps(data, indent=2, default=float) if args.json else format_report(data))
     if written and not args.json:
@@ -86,6 +86,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     bench.add_argument("--duration", type=float, default=1.0, metavar="S", help="simulated seconds (default 1)")
     bench.add_argument("--repeats", type=int, default=3, metavar="N", help="timed runs per method, medians reported (default 3)")
     bench.add_argument("--quick", action="store_true", help="CI mode: duration <= 0.1 s, one repeat, short budgets")
+    bench.add_argument("--no-steady-state", action="store_true",
+                       help="skip the periodic-steady-state benchmark (harmonic balance vs monodromy and RK45)")
     bench.add_argument("--json", action="store_true", help="print the benchmark data as one JSON object")
     bench.add_argument("--out", metavar="DIR", help="write bench.json into DIR")
     bench.add_argument("--start", default="steady", choices=["steady", "rest"],

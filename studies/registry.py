@@ -37,6 +37,7 @@ STUDIES: dict[str, tuple[str, str]] = {
     "thickness": ("studies.thickness", "Fig. 10: maximum load-sharing coefficient vs the ring's thickness ratio γ for the three support stiffnesses of Table 4"),
     "pin_error": ("studies.pin_error", "Fig. 11: one planet's pin misalignment 0-0.05 mm, radial/tangential/axial, rigid and flexible ring, with the dynamic load sharing"),
     "transmission_error": ("studies.transmission_error_study", "Fig. 12: one planet's static transmission error 0-0.05 mm (the others 0.022 mm), rigid and flexible ring"),
+    "speed_sweep": ("studies.speed_sweep", "dynamic factor and load sharing vs carrier speed 1-50 rpm with the Campbell diagram, resonances and parametric-instability regions (harmonic balance)"),
     "calibration": ("studies.masta_calibration", "the 5-MW stage's unpublished masses, inertias and bearings fitted to Table 3's MASTA column (a calibration, not a validation)"),
 }
 

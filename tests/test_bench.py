@@ -189,19 +189,36 @@ def test_numpy_rhs_is_the_split_equation(rigid_dynamics):
     assert np.allclose(equations.spring_forces(np.array([t]), y[:, None])[0], d.spring_forces(t, x, v), rtol=1e-12)
 
 
+def test_bench_reports_the_periodic_steady_state(bench):
+    """The `periodic_steady_state` key: harmonic balance (with and without the gradient) against the monodromy
+    steady state and SciPy RK45 to periodicity, as ratios with their absolute figures and targets."""
+    block = bench["periodic_steady_state"]
+    for key in ("speedup_vs_monodromy", "speedup_vs_monodromy_with_gradient", "speedup_vs_scipy_rk45_to_periodicity"):
+        assert block[key] > 0 and block["targets"][key]["value"] == block[key], key
+    for key in ("harmonic_balance", "harmonic_balance_with_gradient", "monodromy"):
+        assert block[key]["median_s"] > 0, key
+    assert block["speedup_vs_monodromy_with_gradient"] == pytest.approx(
+        block["monodromy"]["median_s"] / block["harmonic_balance_with_gradient"]["median_s"])
+    assert len(block["harmonic_balance_with_gradient"]["parameters"]) == 10 and block["quick"]
+    assert "periodic steady state" in format_report(bench)
+
+
 def test_bench_cli_json_and_out(tmp_path, capsys):
     """`gearsym bench --quick --json --out DIR` prints the data and writes bench.json."""
-    assert main(["bench", "--ring", "rigid", "--duration", "0.02", "--quick", "--json", "--out", str(tmp_path)]) == 0
+    assert main(["bench", "--ring", "rigid", "--duration", "0.02", "--quick", "--no-steady-state", "--json",
+                 "--out", str(tmp_path)]) == 0
     printed = json.loads(capsys.readouterr().out)
     written = json.loads((tmp_path / "bench.json").read_text())
     assert printed["us_per_step"] == written["us_per_step"]
     assert written["model"]["ring"] == "rigid"
     assert written["start"] == "steady" and set(written["other_starts"]) == {"rest"}
+    assert "periodic_steady_state" not in written  # --no-steady-state
 
 
 def test_bench_start_option(capsys):
     """`python -m studies.bench --start rest --one-start`: every method from rest only, no steady-state solve."""
-    assert bench_main(["--ring", "rigid", "--duration", "0.02", "--quick", "--start", "rest", "--one-start", "--json"]) == 0
+    assert bench_main(["--ring", "rigid", "--duration", "0.02", "--quick", "--start", "rest", "--one-start",
+                       "--no-steady-state", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["start"] == "rest" and data["starts_run"] == ["rest"] and data["other_starts"] == {}
     assert data["steady_state"] is None and data["steady_state_solve_s"] is None

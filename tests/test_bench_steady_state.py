@@ -34,6 +34,6 @@ def test_quick_benchmark_runs_and_reports_every_target():
     data = run_steady_state_benchmark(ring="rigid", quick=True)
     for key in ("speedup_vs_monodromy", "speedup_vs_scipy_rk45_to_periodicity", "floquet", "machine"):
         assert key in data
-    assert set(data["targets"]) == {"speedup_vs_monodromy", "speedup_vs_scipy_rk45_to_periodicity",
-                                    "steady_state_with_gradient_s"}
+    assert set(data["targets"]) == {"speedup_vs_monodromy", "speedup_vs_monodromy_with_gradient",
+                                    "speedup_vs_scipy_rk45_to_periodicity", "steady_state_with_gradient_s"}
     assert data["harmonic_balance"]["median_s"] > 0 and "monodromy" in format_report(data)

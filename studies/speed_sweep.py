@@ -32,6 +32,7 @@ import components.planetary as planetary
 from components.planetary.response import MESH_TYPES
 from components.planetary.results import save_figure
 from components.planetary.steady_state import SPEED
+from gearsym import AnalysisError
 from gearsym.results import write_csv_atomic, write_json_atomic, write_text_atomic
 from studies.registry import StudyReport
 from studies.report_text import relation
@@ -64,14 +65,19 @@ def sweep(model: planetary.PlanetaryModel, speeds_rpm: Sequence[float]) -> list[
         start = time.perf_counter()
         multiplier = steady.steady.floquet(values).largest
         row: dict[str, Any] = {"speed_rpm": float(rpm), "mesh_frequency_hz": model.mesh_frequency(values),
-                               "floquet_multiplier_max": float(multiplier), "stable": bool(multiplier < 1.0)}
-        if row["stable"]:
-            response, _ = steady.solve(values)
-            for kind in MESH_TYPES:
-                row[f"dynamic_factor_{kind}"] = float(response.dynamic_factor[kind])
-                row[f"load_sharing_{kind}"] = float(response.load_sharing[kind])
+                               "floquet_multiplier_max": float(multiplier), "stable": bool(multiplier < 1.0), "note": ""}
+        row.update({f"{m}_{kind}": math.nan for m in ("dynamic_factor", "load_sharing") for kind in MESH_TYPES})
+        if not row["stable"]:
+            row["note"] = "parametrically unstable: no steady state"
         else:
-            row.update({f"{m}_{kind}": math.nan for m in ("dynamic_factor", "load_sharing") for kind in MESH_TYPES})
+            try:
+                response, _ = steady.solve(values)
+            except AnalysisError as error:  # recorded, not fatal: the sweep goes on
+                row["note"] = str(error)
+            else:
+                for kind in MESH_TYPES:
+                    row[f"dynamic_factor_{kind}"] = float(response.dynamic_factor[kind])
+                    row[f"load_sharing_{kind}"] = float(response.load_sharing[kind])
         row["seconds"] = time.perf_counter() - start
         rows.append(row)
     return rows
@@ -177,6 +183,9 @@ def _summary(numbers: Mapping[str, Any], found: Sequence[Mapping[str, Any]], qui
     else:
         lines.append(f"No speed is parametrically unstable: the largest Floquet multiplier peaks at "
                      f"{n['floquet_multiplier_max']:.4f} ({n['floquet_multiplier_max_speed_rpm']:.2f} rpm).")
+    if n["failed_speeds"]:
+        lines.append(f"At {len(n['failed_speeds'])} stable speeds the solve failed (the reason is in the CSV's note): "
+                     + ", ".join(f"{v:.2f}" for v in n["failed_speeds"]) + " rpm.")
     lines.append("")
     for kind in MESH_TYPES:
         worst = n["worst"][kind]
@@ -196,12 +205,13 @@ def _summary(numbers: Mapping[str, Any], found: Sequence[Mapping[str, Any]], qui
 
 def _numbers(rows: Sequence[Mapping[str, Any]], nominal_rpm: float, harmonics: int, seconds: float,
              nominal_row: Mapping[str, Any]) -> dict[str, Any]:
-    stable = [r for r in rows if r["stable"]]
+    stable = [r for r in rows if np.isfinite(r["dynamic_factor_ring_planet"])]
     highest = max(rows, key=lambda r: r["floquet_multiplier_max"])
     return {
         "speeds": len(rows), "harmonics": harmonics, "nominal_rpm": nominal_rpm, "seconds": seconds,
         "seconds_per_speed": float(np.median([r["seconds"] for r in rows])),
-        "unstable_speeds": len(rows) - len(stable), "unstable_ranges": unstable_ranges(rows),
+        "unstable_speeds": sum(not r["stable"] for r in rows), "unstable_ranges": unstable_ranges(rows),
+        "failed_speeds": [r["speed_rpm"] for r in rows if r["stable"] and r["note"]],
         "floquet_multiplier_max": highest["floquet_multiplier_max"], "floquet_multiplier_max_speed_rpm": highest["speed_rpm"],
         "worst": {k: {"speed_rpm": (w := max(stable, key=lambda r: r[f"dynamic_factor_{k}"]))["speed_rpm"],
                       "dynamic_factor": w[f"dynamic_factor_{k}"]} for k in MESH_TYPES},

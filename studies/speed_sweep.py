@@ -149,6 +149,7 @@ def figure(rows: Sequence[Mapping[str, Any]], modes: Sequence[Mapping[str, Any]]
     for first, last in unstable_ranges(rows):
         for a in axes:
             a.axvspan(first, last, color="red", alpha=0.2, lw=0)
+    axes[0].margins(y=0.2)
     axes[0].set_ylabel("dynamic factor K_v [-]")
     axes[1].set_ylabel("load-sharing coefficient [-]")
     types = sorted({m["type"] for m in modes})

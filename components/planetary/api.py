@@ -55,6 +55,7 @@ from components.planetary.stage import PlanetaryStage, build_stage
 from components.planetary.steady_metrics import SteadyMetrics
 from components.planetary.steady_state import StageSteadyState, harmonic_method
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
+from gearsym.parallel import single_threaded_blas
 from gearsym.periodic_steady_state import DEFAULT_HARMONICS
 from gearsym.simulation import Simulator
 
@@ -350,12 +351,17 @@ _worker_lock = threading.Lock()
 
 
 def evaluate_point(task: SweepTask, values: Mapping[str, float]) -> dict[str, Any]:
-    """The steady-state metrics of ``task`` at ``values`` (runs in a worker; the model is built once per process)."""
-    with _worker_lock:
-        if task.spec not in _worker_models:
-            _worker_models[task.spec] = PlanetaryModel(task.spec, task.source)
-            while len(_worker_models) > WORKER_MODELS:
-                _worker_models.popitem(last=False)
-        _worker_models.move_to_end(task.spec)
-        model = _worker_models[task.spec]
-    return model.simulate(values, **dict(task.run)).metrics()
+    """The steady-state metrics of ``task`` at ``values`` (runs in a worker; the model is built once per process).
+
+    BLAS runs on one thread throughout (:func:`gearsym.parallel.single_threaded_blas`), so that a point gives the
+    same bits in any process and under any executor (:mod:`gearsym.parallel`).
+    """
+    with single_threaded_blas():
+        with _worker_lock:
+            if task.spec not in _worker_models:
+                _worker_models[task.spec] = PlanetaryModel(task.spec, task.source)
+                while len(_worker_models) > WORKER_MODELS:
+                    _worker_models.popitem(last=False)
+            _worker_models.move_to_end(task.spec)
+            model = _worker_models[task.spec]
+        return model.simulate(values, **dict(task.run)).metrics()

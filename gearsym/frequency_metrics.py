@@ -38,7 +38,7 @@ from threadpoolctl import threadpool_limits
 from gearsym.casadi_setup import ca
 from gearsym.design_space import DesignSpace
 from gearsym.errors import AnalysisError, GearsymError, ModelError
-from gearsym.metric_registry import DesignFunction, function_name
+from gearsym.metric_registry import DesignFunction, callback_function, function_name
 from gearsym.modal import ModalResult, modal_analysis
 from gearsym.mode_pairing import ModeCluster, mode_clusters
 from gearsym.model import Model
@@ -153,62 +153,6 @@ class _FrequencyEngine:
         return self.jacobians[key]
 
 
-class _FrequencyCallback(ca.Callback):
-    """v → frequencies (the engine's), with the exact Jacobian of :class:`_JacobianCallback`."""
-
-    def __init__(self, engine: _FrequencyEngine, name: str) -> None:
-        ca.Callback.__init__(self)
-        self.engine = engine
-        self._jacobian: _JacobianCallback | None = None
-        self.construct(name, {"enable_fd": False})
-
-    def get_n_in(self) -> int:
-        return 1
-
-    def get_n_out(self) -> int:
-        return 1
-
-    def get_sparsity_in(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self.engine.space.size, 1)
-
-    def get_sparsity_out(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self.engine.count, 1)
-
-    def eval(self, arg):
-        return [ca.DM(self.engine.frequencies(np.array(arg[0]).ravel()))]
-
-    def has_jacobian(self) -> bool:
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jacobian = _JacobianCallback(self.engine, name, opts)
-        return self._jacobian
-
-
-class _JacobianCallback(ca.Callback):
-    """(v, frequencies) → ∂frequencies/∂v (exact, no further derivatives)."""
-
-    def __init__(self, engine: _FrequencyEngine, name: str, opts: dict) -> None:
-        ca.Callback.__init__(self)
-        self.engine = engine
-        self.construct(name, {**opts, "enable_fd": False})
-
-    def get_n_in(self) -> int:
-        return 2
-
-    def get_n_out(self) -> int:
-        return 1
-
-    def get_sparsity_in(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self.engine.space.size if i == 0 else self.engine.count, 1)
-
-    def get_sparsity_out(self, i: int) -> ca.Sparsity:
-        return ca.Sparsity.dense(self.engine.count, self.engine.space.size)
-
-    def eval(self, arg):
-        return [ca.DM(self.engine.jacobian(np.array(arg[0]).ravel()))]
-
-
 def natural_frequency_function(
     model: Model,
     space: DesignSpace,
@@ -220,9 +164,7 @@ def natural_frequency_function(
 ) -> DesignFunction:
     """v → the frequencies [Hz] of the ``count`` clusters ``selector`` picks (module docstring)."""
     engine = _FrequencyEngine(model, space, selector, count, name)
-    callback = _FrequencyCallback(engine, function_name(name))
-    v = ca.MX.sym("v", space.size)
-    function = ca.Function(function_name(name), [v], [callback(v)], ["v"], ["value"])
+    function, callback = callback_function(function_name(name), space.size, count, engine.frequencies, engine.jacobian)
     return DesignFunction(name, function, "Hz", tuple(labels), second_derivatives=False, description=description,
                           reference=lambda values: np.array([c.frequency_hz for c in selector(_all_modes(model, values))]),
                           reference_name="a fresh modal analysis of every mode", reference_tolerance=1e-9,

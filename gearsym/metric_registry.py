@@ -273,6 +273,77 @@ def closed_form(space: DesignSpace, expression: ca.SX, name: str, unit: str = ""
                           reference=reference, reference_name="the closed-form expression", reference_tolerance=0.0)
 
 
+
+class ExactJacobianCallback(ca.Callback):
+    """v (n × 1) → values (m × 1) computed in Python by ``evaluate``, with the exact Jacobian ``jacobian(v)`` (m × n)
+    as a second Callback (:class:`_JacobianOfCallback`) and no further derivatives (no finite differences).
+
+    For quantities solved numerically with their own derivative rule (natural frequencies by Fox & Kapoor, the
+    harmonic-balance steady state by its tangent and adjoint solves): CasADi then never traces their inside.
+    """
+
+    def __init__(self, name: str, size_in: int, size_out: int, evaluate: Callable[[np.ndarray], np.ndarray],
+                 jacobian: Callable[[np.ndarray], np.ndarray]) -> None:
+        ca.Callback.__init__(self)
+        self.size_in, self.size_out, self.evaluate, self.jacobian_of = size_in, size_out, evaluate, jacobian
+        self._jacobian: _JacobianOfCallback | None = None
+        self.construct(name, {"enable_fd": False})
+
+    def get_n_in(self) -> int:
+        return 1
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.size_in, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.size_out, 1)
+
+    def eval(self, arg):
+        return [ca.DM(self.evaluate(np.array(arg[0]).ravel()))]
+
+    def has_jacobian(self) -> bool:
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jacobian = _JacobianOfCallback(self, name, opts)
+        return self._jacobian
+
+
+class _JacobianOfCallback(ca.Callback):
+    """(v, values) → ∂values/∂v of an :class:`ExactJacobianCallback` (exact, no further derivatives)."""
+
+    def __init__(self, parent: ExactJacobianCallback, name: str, opts: dict) -> None:
+        ca.Callback.__init__(self)
+        self.parent = parent
+        self.construct(name, {**opts, "enable_fd": False})
+
+    def get_n_in(self) -> int:
+        return 2
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.parent.size_in if i == 0 else self.parent.size_out, 1)
+
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self.parent.size_out, self.parent.size_in)
+
+    def eval(self, arg):
+        return [ca.DM(self.parent.jacobian_of(np.array(arg[0]).ravel()))]
+
+
+def callback_function(name: str, size_in: int, size_out: int, evaluate: Callable[[np.ndarray], np.ndarray],
+                      jacobian: Callable[[np.ndarray], np.ndarray]) -> tuple[ca.Function, ExactJacobianCallback]:
+    """(Function v → values, the Callback it calls — keep it alive) of an :class:`ExactJacobianCallback`."""
+    callback = ExactJacobianCallback(name, size_in, size_out, evaluate, jacobian)
+    v = ca.MX.sym("v", size_in)
+    return ca.Function(name, [v], [callback(v)], ["v"], ["value"]), callback
+
+
 def _parameter(context: Any, request: MetricRequest) -> DesignFunction:
     space = request.space
     names = [p.name for p in space.parameters]
@@ -291,5 +362,5 @@ GENERIC_METRICS = MetricRegistry([
            suffix="<parameter name>"),
 ])
 
-__all__ = ["GENERIC_METRICS", "REQUIRED", "DesignFunction", "Metric", "MetricOption", "MetricRegistry",
-           "MetricRequest", "closed_form", "expression_function", "function_name", "parameter_function"]
+__all__ = ["GENERIC_METRICS", "REQUIRED", "DesignFunction", "ExactJacobianCallback", "Metric", "MetricOption", "MetricRegistry",
+           "MetricRequest", "callback_function", "closed_form", "expression_function", "function_name", "parameter_function"]

@@ -1,7 +1,8 @@
 """Design metrics of a planetary stage that need no steady state, by name, for optimisation.
 
 Registered in :data:`DESIGN_METRICS` (a :class:`gearsym.metric_registry.MetricRegistry`; the generic
-``parameter.<name>`` is included). Each is a CasADi Function of the design variables with exact derivatives:
+``parameter.<name>`` and the steady-state metrics of :mod:`components.planetary.steady_design_metrics` — dynamic
+factor, load sharing, ring stress and deformation — are joined to it). Each is a CasADi Function of the design variables with exact derivatives:
 
     ring_mass                         m = ρπR0²(γ² − 1)B [kg], the annulus of the ring component
                                       (:meth:`components.ring.base.RingBase.mass`, symbolic in γ, B, ρ)
@@ -31,11 +32,12 @@ and its assembled ``model`` (:class:`DesignContext`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 from components.planetary.mode_types import PLANET, ROTATIONAL, SPATIAL_NAMES, TRANSLATIONAL, classify_modes
 from components.planetary.stage import PlanetaryStage
+from components.planetary.steady_design_metrics import STEADY_DESIGN_METRICS
 from components.ring.base import RingBase
 from gearsym import AnalysisError, ModalResult, Model, ModelError, ca
 from gearsym.frequency_metrics import (
@@ -60,10 +62,12 @@ class StageContext(Protocol):
 
 @dataclass
 class DesignContext:
-    """A built stage and its assembled model."""
+    """A built stage and its assembled model; ``steady_states`` keeps the harmonic-balance steady states the
+    steady-state metrics share (:func:`components.planetary.steady_design_metrics.stage_steady_state`)."""
 
     stage: PlanetaryStage
     model: Model
+    steady_states: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 def _symbolic(model: Model, expression: ca.SX) -> ca.SX:
@@ -220,7 +224,7 @@ DESIGN_METRICS = GENERIC_METRICS | MetricRegistry([
                             description="how many of the lowest distinct frequencies (default: those below 2K f_m at"
                                         " the start, and the next)", rule="modes ≥ 1", check=_positive_int),
            )),
-])
+]) | STEADY_DESIGN_METRICS
 
 __all__ = ["DESIGN_METRICS", "DesignContext", "StageContext", "mesh_frequency_expression", "mode_types",
            "typed_clusters"]

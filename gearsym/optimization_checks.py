@@ -19,7 +19,9 @@ The check passes if both hold. The grid's objective and constraint margins are k
 **Second evaluation.** :func:`reference_check` re-evaluates every metric that has a reference (another method:
 e.g. a fresh modal analysis of all modes for the natural frequencies and their separation, the time-domain steady
 state for the steady-state metrics) at the optimum's parameter values and checks every constraint there, within
-the reference's stated accuracy plus the optimiser's KKT tolerance; metrics without a reference are listed.
+the reference's stated accuracy plus the optimiser's KKT tolerance; metrics without a reference are listed. A
+reference that refuses the point (its error: e.g. no stable periodic state in the time domain) fails the check with
+its message.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from gearsym.casadi_setup import dense
+from gearsym.errors import GearsymError
 from gearsym.optimization import OptimizationProblem, OptimizationResult
 
 #: Relative part of the grid rule's slack ε (module docstring).
@@ -158,6 +161,7 @@ class ReferenceValue:
     upper: float
     tolerance: float
     satisfied: bool
+    failure: str = ""  # the second evaluator's error, if it refused the point
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -197,8 +201,13 @@ def reference_check(result: OptimizationResult) -> ReferenceCheck:
         if function.reference is None:
             missing.append(function.name)
             continue
-        reference = np.ravel(function.reference(values)).astype(float)
         tolerance = function.reference_tolerance + allowed
+        try:
+            reference = np.ravel(function.reference(values)).astype(float)
+        except GearsymError as error:  # the second evaluator refuses the optimum (e.g. no stable periodic state)
+            checked.append(ReferenceValue(function.name, role, function.reference_name, [], list(map(float, found)),
+                                          None, float(lower), float(upper), tolerance, False, str(error)))
+            continue
         difference = float(np.max(np.abs(reference - found))) if reference.size == len(found) else None
         satisfied = bool(np.all(reference >= lower - tolerance) and np.all(reference <= upper + tolerance))
         checked.append(ReferenceValue(function.name, role, function.reference_name, list(map(float, reference)),

@@ -128,7 +128,9 @@ def result_markdown(result: OptimizationResult) -> str:
             state = "satisfied" if value.satisfied else "VIOLATED"
             difference = "" if value.difference is None else f", largest difference to the optimiser's {value.difference:.3g}"
             extent = f"{len(value.values)} value(s)"
-            if value.role == "objective":
+            if value.failure:
+                lines.append(f"{value.name} by {value.evaluator}: REFUSED the optimum — {value.failure}.")
+            elif value.role == "objective":
                 lines.append(f"Objective by {value.evaluator}: {value.values[0]:.8g}{difference}.")
             else:
                 lines.append(f"{value.name} by {value.evaluator} ({extent}): {state} within {value.tolerance:.2g}{difference}.")

@@ -13,7 +13,9 @@ metrics of :data:`components.planetary.design_metrics.DESIGN_METRICS`, the solve
 :func:`run_problem` builds the model once, solves from every start (:func:`gearsym.optimization.optimize`), runs the
 checks of ``[verify]`` (:func:`gearsym.optimization_checks.verify`) and returns everything; :func:`write_outputs`
 writes ``optimization.json``, ``optimization.md``, ``convergence.png`` and, for two variables with a grid check,
-``contours.png``. The built-in problems are the files of ``studies/problems``.
+``contours.png``. The built-in problems are the files of ``studies/problems``; ``--set PARAMETER=VALUE`` changes a
+value of [model].values (e.g. the support class of ``lightest_ring``; :func:`lightest_ring_per_support` runs it for
+every support class of the seed paper's Table 4).
 
 The command's exit status is 0 when there is an optimum, every start reached it and every check passed; 1 otherwise
 (the report says which failed).
@@ -26,7 +28,7 @@ import json
 import sys
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -43,6 +45,7 @@ from gearsym.optimization_report import result_data, result_markdown
 from gearsym.problem_file import ProblemSpec, read_problem
 from gearsym.results import write_json_atomic, write_text_atomic
 from studies.figures import save_figure
+from studies.thickness import PAPER_SUPPORTS
 
 MODEL_KEYS = ("config", "ring", "overrides", "values")
 
@@ -113,16 +116,39 @@ class OptimizationRun:
                 **result_data(self.result)}
 
 
+def with_values(spec: ProblemSpec, values: Mapping[str, float]) -> ProblemSpec:
+    """The problem with [model].values updated by ``values`` (parameter name → value; checked when it is built)."""
+    return replace(spec, model={**spec.model, "values": {**spec.values, **values}})
+
+
+def parse_assignments(assignments: list[str]) -> dict[str, float]:
+    """``["ring.support_transverse=6e10", …]`` → {name: value}; a malformed one is refused naming it."""
+    out = {}
+    for text in assignments:
+        name, sep, value = text.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise ConfigError(f"--set {text!r}: give PARAMETER=NUMBER, e.g. ring.support_transverse=6e10")
+    return out
+
+
 def run_problem(problem: str | Path | ProblemSpec, *, config: str | Path | None = None, starts: int | None = None,
-                context: DesignContext | None = None, log: Callable[[str], None] | None = None) -> OptimizationRun:
+                values: Mapping[str, float] | None = None, context: DesignContext | None = None,
+                log: Callable[[str], None] | None = None) -> OptimizationRun:
     """Solve a problem (a built-in name, a file or a read spec) and verify its optimum (module docstring).
 
-    ``config`` replaces the problem's [model].config; ``starts`` its number of starts; ``context`` is a stage and
-    model already built for it (not rebuilt).
+    ``config`` replaces the problem's [model].config; ``starts`` its number of starts; ``values`` updates its
+    [model].values (parameters that are not design variables, no rebuild); ``context`` is a stage and model already
+    built for it (not rebuilt).
     """
     spec = problem if isinstance(problem, ProblemSpec) else read_problem(problem_path(problem), DESIGN_METRICS)
     if starts is not None:
         spec = spec.with_starts(starts)
+    if values:
+        spec = with_values(spec, values)
     began = time.perf_counter()
     context = context or build_context(spec, config)
     build_seconds = time.perf_counter() - began
@@ -130,6 +156,20 @@ def run_problem(problem: str | Path | ProblemSpec, *, config: str | Path | None 
     result = optimize(optimization, spec.solver, log=log)
     verify(result, grid=spec.verify.grid, references=spec.verify.references)
     return OptimizationRun(spec, context, result, build_seconds)
+
+
+def lightest_ring_per_support(supports: Mapping[str, tuple[float, float]] | None = None, *,
+                              starts: int | None = None, log: Callable[[str], None] | None = None
+                              ) -> dict[str, OptimizationRun]:
+    """The built-in problem ``lightest_ring`` for each support class (name → (K_t, K_a) [N/m]; default the seed
+    paper's Table 4, :data:`studies.thickness.PAPER_SUPPORTS`), on one model built once."""
+    spec = read_problem(problem_path("lightest_ring"), DESIGN_METRICS)
+    context = build_context(spec)
+    runs = {}
+    for name, (transverse, axial) in (supports or PAPER_SUPPORTS).items():
+        values = {"ring.support_transverse": transverse, "ring.support_axial": axial}
+        runs[name] = run_problem(spec, starts=starts, values=values, context=context, log=log)
+    return runs
 
 
 def write_outputs(run: OptimizationRun, out: Path) -> list[Path]:
@@ -162,7 +202,8 @@ def _optimize(args: argparse.Namespace) -> int:
     if not args.problem:
         raise ConfigError("--problem: give a built-in problem name or a problem file (gearsym optimize --list)")
     log = None if args.json else (lambda message: print(message, file=sys.stderr, flush=True))
-    run = run_problem(args.problem, config=args.config, starts=args.starts, log=log)
+    run = run_problem(args.problem, config=args.config, starts=args.starts, values=parse_assignments(args.set or []),
+                      log=log)
     written = write_outputs(run, Path(args.out)) if args.out else []
     if args.json:
         print(json.dumps(run.data(), indent=2, default=float))
@@ -179,6 +220,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--problem", metavar="NAME|FILE.toml", help="built-in problem name or problem file")
     parser.add_argument("--config", metavar="PATH", help="configuration file or built-in name (replaces the problem's)")
     parser.add_argument("--starts", type=int, metavar="N", help="number of starts (replaces the problem's)")
+    parser.add_argument("--set", action="append", metavar="PARAMETER=VALUE",
+                        help="a parameter value for [model].values (repeatable), e.g. ring.support_transverse=6e10")
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.add_argument("--out", metavar="DIR", help="write optimization.json, optimization.md and the figures into DIR")
     parser.add_argument("--list", action="store_true", help="list the built-in problems")

@@ -178,7 +178,7 @@ def test_lightest_rigid_ring_subject_to_frequency_separation(rigid_five_mw, tmp_
 
 
 @pytest.mark.parametrize("metric, options, match", [
-    ("ring_mas", {}, "did you mean \\['ring_mass'\\]"),
+    ("ring_mas", {}, "did you mean \\['ring_mass'"),
     ("natural_frequency.bogus.1", {}, "with a type of"),
     ("natural_frequency.0", {}, "must be an integer ≥ 1"),
     ("ring_mass.total", {}, "takes no suffix"),

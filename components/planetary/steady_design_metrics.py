@@ -13,8 +13,9 @@ symbolic steady state of :class:`components.planetary.steady_metrics.SteadyMetri
 ``"max"`` (the exact sample maximum, differentiated by the envelope theorem: a one-sided derivative where two
 samples tie, e.g. two planets equally loaded) or ``"ks"`` (the smooth Kreisselmeier–Steinhauser aggregate of the same
 samples, a lower bound within a few 1e-3 of the maximum: :mod:`gearsym.aggregates`; use it for a max-of-max
-objective); ``sharpness`` ρ of the KS aggregate; ``harmonics`` H of the harmonic balance (default 256: mesh forces of
-the 5-MW stage within 1 % of their dynamic part of a 4096-step HHT steady state, docs/numerics.md).
+objective); ``sharpness`` ρ of the KS aggregate; ``harmonics`` H of the harmonic balance (default 256: K_v and the load sharing of
+the 5-MW stage within 6e-6 of a 4096-step HHT steady state; H = 128 within 3.2e-5 at half the cost; docs/numerics.md,
+§Convergence in H and validation).
 
 **Derivatives.** Each metric is an :class:`gearsym.metric_registry.ExactJacobianCallback`: its values come from the
 symbolic steady state z → metrics (z the parameters the design variables set, the other parameters at the design
@@ -26,8 +27,8 @@ a stage (one :class:`components.planetary.steady_state.StageSteadyState` per sta
 
 **Reference.** The dynamic factor and the load sharing are re-evaluated in the time domain: HHT's periodic steady
 state (:func:`components.planetary.response.stage_response`, 4096 steps per mesh period, outputs at the same N
-instants) with the same aggregate over the same samples; its accuracy, about 1e-4 in these ratios for the 5-MW stage
-(the time-domain comparison of the steady-state tests), is the stated ``reference_tolerance`` with a margin (5e-4).
+instants) with the same aggregate over the same samples. The stated ``reference_tolerance`` is 1e-4 in these ratios:
+the harmonic balance at H ≥ 128 agrees with it within 3.2e-5 (docs/numerics.md, §Convergence in H and validation).
 The ring fields have no second evaluator here (their symbolic operators are checked against the numeric stress
 recovery in the steady-state tests); the verification lists them as unchecked.
 """
@@ -63,7 +64,7 @@ AGGREGATES = ("max", "ks")
 #: HHT steps per mesh period of the time-domain reference.
 REFERENCE_STEPS = 4096
 #: Accuracy stated for the time-domain reference of the dynamic factor and the load sharing (module docstring).
-REFERENCE_TOLERANCE = 5e-4
+REFERENCE_TOLERANCE = 1e-4
 #: Points whose values and Jacobians are kept.
 KEPT_POINTS = 256
 

@@ -24,10 +24,6 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 
-#: The work list of the citation sweep: it quotes every remaining outside reference on purpose, and is deleted
-#: once the sweep has been applied.
-SWEEP_LIST = "docs/.citation-map.md"
-
 #: Patterns of a reference to a document outside the repository. The names are assembled from parts so that this
 #: file does not match itself.
 OUTSIDE = [
@@ -79,8 +75,6 @@ def outside_references(files: Iterable[tuple[str, str]]) -> list[str]:
     """``path:line: text`` of every line matching an :data:`OUTSIDE` pattern."""
     found = []
     for path, text in files:
-        if path == SWEEP_LIST:
-            continue
         for number, line in enumerate(text.splitlines(), start=1):
             if any(pattern.search(line) for pattern in OUTSIDE):
                 found.append(f"{path}:{number}: {line.strip()}")
@@ -150,8 +144,6 @@ def test_docs_cite_nothing_outside_the_repository():
     assert not found, "\n".join(found)
 
 
-@pytest.mark.xfail(strict=False, reason="the citation sweep over files other engineers own this round is applied by "
-                   "the lead after merging; docs/.citation-map.md lists every remaining occurrence and its replacement")
 def test_no_reference_to_a_file_outside_the_repository():
     """No tracked source, configuration, test or document cites a file outside the repository."""
     found = outside_references(tracked_text_files())
@@ -162,8 +154,6 @@ def test_citations_of_docs_name_existing_documents_and_sections():
     """Every ``docs/<name>.md[, §section]`` citation (and every relative link inside docs/) resolves."""
     broken = []
     for path, text in tracked_text_files():
-        if path == SWEEP_LIST:
-            continue
         relative_links = path.startswith("docs/")
         for number, line in enumerate(text.splitlines(), start=1):
             for match in CITATION.finditer(line):

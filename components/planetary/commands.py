@@ -168,7 +168,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def _signal(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args), ring=args.ring)
-    state = model.simulate(periods=1, outputs_per_period=sensor_sampling(model.stage))
+    state = model.simulate(periods=1, outputs_per_period=sensor_sampling(model.stage),
+                           method=args.method or DEFAULT_STEADY_STATE_METHOD)
     result = state.sensor_signal(math.radians(args.sensor_angle_deg), args.revolutions)
     written = write_sensor_figures(result, Path(args.out), floor=args.floor, formats=figure_formats(args)) if args.out else []
     print_sensor_lines(result, args.floor, args.json)
@@ -249,6 +250,9 @@ def register(commands: argparse._SubParsersAction) -> None:
                         help="carrier revolutions of the signal (default 1)")
     signal.add_argument("--floor", type=relative_floor, default=DEFAULT_FLOOR, metavar="F",
                         help=f"list the lines above F × the largest line other than the mean (default {DEFAULT_FLOOR:g})")
+    signal.add_argument("--method", choices=["harmonic", "time"],
+                        help=f"steady-state method (default {DEFAULT_STEADY_STATE_METHOD}); harmonic balance resolves the "
+                             "lines to its solver's accuracy (≈ 1e-5 of the largest), the time domain to rounding")
     signal.add_argument("--json", action="store_true", help="print one JSON object with the lines (frequency_hz, order, amplitude_N)")
     signal.add_argument("--out", metavar="DIR", help="write sensor_signal.png, sensor_spectrum.png and sensor_spectrum.json")
     signal.add_argument("--svg", action="store_true", help="write the figures as SVG too")

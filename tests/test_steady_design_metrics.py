@@ -78,3 +78,31 @@ def test_time_domain_reference_agrees(rigid):
 def test_bad_requests_are_named(rigid, name, options, match):
     with pytest.raises((ModelError, ConfigError), match=match):
         DESIGN_METRICS.build(rigid, name, _space(rigid), options)
+
+
+@pytest.fixture(scope="module")
+def flexible() -> DesignContext:
+    return DesignContext(*build(load_stage(configuration_path("five_mw"), {})))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["ring_von_mises", "ring_deformation"])
+def test_ring_field_jacobian_matches_central_differences(flexible, name):
+    """The flexible ring's largest von Mises stress and deformation (H = 64) with respect to the transverse support
+    stiffness and every planet bearing's stiffness (tied): the exact Jacobian within 1e-5 relative of Richardson
+    central differences. The reduced ring's basis is that of the nominal point (derivatives of the reduced model)."""
+    context = flexible
+    space = design_space(context.model, [DesignVariable("ring.support_transverse", 9e10, 3e11, scaling="log"),
+                                         DesignVariable("planet*_bearing.k_[xy]", 5e9, 3e10, scaling="log")], PIN_ERROR)
+    metric = DESIGN_METRICS.build(context, name, space, {"harmonics": 64})
+    v = ca.MX.sym("v", space.size)
+    jacobian = np.array(ca.Function("jacobian", [v], [ca.jacobian(metric.function(v), v)])(space.start)).ravel()
+    for i in range(space.size):
+        h = 1e-4 * abs(space.start[i])
+
+        def central(step):
+            e = np.zeros(space.size)
+            e[i] = step
+            return (metric(space.start + e)[0] - metric(space.start - e)[0]) / (2 * step)
+
+        assert jacobian[i] == pytest.approx((4 * central(h / 2) - central(h)) / 3, rel=1e-5), space.names[i]

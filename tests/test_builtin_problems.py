@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 
 import numpy as np
 import pytest
@@ -22,9 +23,18 @@ from gearsym import modal_analysis
 from gearsym.mode_pairing import mode_clusters
 from gearsym.problem_file import parse_problem
 from gearsym.config import load_toml
-from studies.optimize import build_context, builtin_problems, lightest_ring_per_support, problem_path, register, run_problem
+from gearsym import ConfigError
+from studies.optimize import (
+    build_context,
+    builtin_problems,
+    lightest_ring_per_support,
+    parse_assignments,
+    problem_path,
+    register,
+    run_problem,
+    with_values,
+)
 
-STEADY_PROBLEMS = ("softest_planet_pins", "supports_and_thickness")
 
 
 def _cheap(name: str, starts: int, grid: int | None, harmonics: int | None = None):
@@ -129,3 +139,14 @@ def test_lightest_ring_per_support_class():
         assert result.success, name
         assert not result.checks["grid"].beaten and result.checks["reference"].passed, name
     assert runs["medium"].passed
+
+
+def test_set_assignments():
+    """``--set PARAMETER=VALUE`` updates [model].values; a malformed one is refused naming it and the rule."""
+    assert parse_assignments(["ring.support_transverse=6e10", "ring.support_axial = 2e10"]) == {
+        "ring.support_transverse": 6e10, "ring.support_axial": 2e10}
+    for bad in ("ring.support_transverse", "ring.support_transverse=soft", "=6e10"):
+        with pytest.raises(ConfigError, match=f"--set '{re.escape(bad)}': give PARAMETER=NUMBER"):
+            parse_assignments([bad])
+    spec = with_values(_cheap("lightest_ring", 1, None), {"ring.support_transverse": 6e10})
+    assert spec.values["ring.support_transverse"] == 6e10 and spec.values["operating.carrier_speed"] == -75.95052

@@ -169,6 +169,25 @@ class Number(Rule):
 
 
 @dataclass(frozen=True)
+class Range(Number):
+    """A closed range [lower, upper] of two numbers, each under the :class:`Number` rule, with lower < upper.
+
+    Kept as a tuple (lower, upper); ``optional``: None allowed (no range declared).
+    """
+
+    def valid(self, value: Any, owner: Spec, key: str) -> tuple[float, float]:
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            raise RuleBroken(f"must be a range [lower, upper] of two numbers in {self.unit}, got {value!r}")
+        lower, upper = (Number.valid(self, bound, owner, key) for bound in value)
+        if not lower < upper:
+            raise RuleBroken(f"must have lower < upper, got [{lower:g}, {upper:g}]")
+        return lower, upper
+
+    def write(self, value: Any) -> Any:
+        return None if value is None else list(value)
+
+
+@dataclass(frozen=True)
 class Angle(Number):
     """An angle [rad], given in degrees at the edge (key suffix ``_deg``); ``minimum``/``maximum`` in degrees."""
 
@@ -384,6 +403,12 @@ class Sub(Rule):
     def read_table(self, value: Any, path: str, source: str, parent: Mapping[str, Any]) -> Spec:
         kind = self.pick(parent) if self.pick is not None else self.kinds[0]
         return kind.from_mapping(value, path, source)
+
+    def read(self, value: Any, path: str, source: str) -> Any:
+        """A whole table given as an override (``{"ring.design": {...}}``) read as the (only) kind's spec."""
+        if isinstance(value, Mapping) and self.pick is None:
+            return self.read_table(value, path, source, {})
+        return value
 
     def write(self, value: Any) -> Any:
         return None if value is None else value.to_mapping()

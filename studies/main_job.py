@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from components.planetary import load
+from components.planetary.api import describe_method
 from components.planetary.commands import write_steady_state
 from components.planetary.mode_shapes import SHEET_MODES
 from components.planetary.results import save_figure
@@ -77,8 +78,7 @@ def run_main_job(config: str | Path, overrides: Mapping[str, Any], out: Path) ->
         lines += [
             "## Dynamic response (periodic steady state)",
             "",
-            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; method {m['method']}"
-            + (f", scheme {m['scheme']}, step {m['step_s']:.4g} s." if "step_s" in m else "."),
+            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; {describe_method(m)}.",
             "",
             "| mesh type | dynamic factor | load-sharing coefficient | static mesh force [kN] | max mesh force [kN] |",
             "|:---|---:|---:|---:|---:|",

@@ -5,8 +5,10 @@ the model ("flexible" or "rigid"), the annulus (R0, B, γ), the support stiffnes
 springs' measure that gives them their meaning (``support_measure``, :mod:`components.ring.end_springs`), the
 Ritz orders, circumferential waves and families and the quadrature of the flexible ring, its Rayleigh damping
 and, with a ``cutoff``, the reduction to the modes below it plus the static corrections of the mesh loads along
-the contact lines or at their midpoints (:class:`MeshLines`) and at further parameter points (``samples``). The flexible-only fields are ignored by the rigid ring, so that one
-table serves both models. Every field is checked on construction (:data:`RingSpec.RULES`,
+the contact lines or at their midpoints (:class:`MeshLines`) and at further parameter points (``samples``) — over
+a design box (``design``, :class:`RingDesignSpec`, compressed to ``basis_tolerance``), or at the nominal point
+without one. The flexible-only fields are ignored by the rigid ring, so that one table serves both models. Every
+field is checked on construction (:data:`RingSpec.RULES`,
 :mod:`gearsym.spec`); :func:`build_ring` makes the ring component: a
 :class:`~components.ring.flexible.FlexibleRing`, a :class:`~components.ring.reduction.ReducedRing` or a
 :class:`~components.ring.rigid.RigidRing`.
@@ -26,11 +28,12 @@ from components.ring.base import BOUNDS_TOLERANCE, RingBase
 from components.ring.end_springs import DEFAULT_MEASURE, MEASURES
 from components.ring.flexible import DEFAULT_AXIAL_ORDER, DEFAULT_MAX_WAVE, DEFAULT_RADIAL_ORDER, FlexibleRing
 from components.ring.layout import FAMILIES
-from components.ring.reduction import ReducedRing
+from components.ring.reduction import DEFAULT_BOX_TOLERANCE, ReducedRing
 from components.ring.rigid import RigidRing
 from components.ring.sites import RingSite
 from gearsym import ConfigError, ModelError
-from gearsym.spec import REQUIRED, Angle, Angles, Choices, Integer, Integers, Number, Spec, SubList, Text, specification
+from gearsym.spec import (REQUIRED, Angle, Angles, Choices, Integer, Integers, Number, Range, Spec, Sub, SubList, Text,
+                          specification)
 
 MODELS = ("flexible", "rigid")
 #: Where the mesh loads act on the ring: averaged along each contact line, or at its midpoint x = B/2 (seed eq. 9).
@@ -46,6 +49,9 @@ class MeshLines:
     angles: tuple[float, ...]
     helix_angle: float = 0.0
     contact: str = "line"
+    #: Per line, the unit direction (x, y, z) of the mesh force through it (a mesh's contact normal), or None:
+    #: the static corrections of a ring reduced over a design box then follow that direction only.
+    normals: tuple[tuple[float, float, float], ...] | None = None
 
     def sites(self, ring: RingBase) -> list[RingSite]:
         """The places of the mesh loads on ``ring``: the contact lines, or their midpoints at x = B/2."""
@@ -88,6 +94,47 @@ class RingSampleSpec(Spec):
 
 
 @specification
+class RingDesignSpec(Spec):
+    """The design box of the reduced ring: role name → [lower, upper] (SI) of the parameters it must be valid over.
+
+    Each bound obeys the parameter's physical rule (γ > 1, B, E, ρ > 0, −1 < ν ≤ 0.499, K_t, K_a ≥ 0); the
+    nominal value must lie inside the range (checked by :class:`RingSpec` and, for the material, by
+    :func:`build_ring`). Parameters not given stay pinned to their nominal value.
+    """
+
+    gamma: tuple[float, float] | None = None
+    face_width: tuple[float, float] | None = None
+    youngs_modulus: tuple[float, float] | None = None
+    poisson_ratio: tuple[float, float] | None = None
+    density: tuple[float, float] | None = None
+    support_transverse: tuple[float, float] | None = None
+    support_axial: tuple[float, float] | None = None
+
+    RULES = {
+        "gamma": Range("1", greater=1.0, reason="the outer radius R1 = γR0 exceeds the bore R0", optional=True),
+        "face_width": Range("m", positive=True, optional=True),
+        "youngs_modulus": Range("Pa", positive=True, optional=True),
+        "poisson_ratio": Range("1", greater=-1.0, maximum=0.499, optional=True),
+        "density": Range("kg/m^3", positive=True, optional=True),
+        "support_transverse": Range("N/m", nonnegative=True, optional=True),
+        "support_axial": Range("N/m", nonnegative=True, optional=True),
+    }
+    DEFAULT_PATH = "ring.design"
+
+    @property
+    def ranges(self) -> dict[str, tuple[float, float]]:
+        """{role: (lower, upper)} of the ranges declared."""
+        return {name: getattr(self, name) for name in self.RULES if getattr(self, name) is not None}
+
+    def check_nominal(self, role: str, value: float) -> None:
+        """Raise naming ``design.<role>`` if the nominal ``value`` lies outside its declared range."""
+        lower, upper = getattr(self, role)
+        if not lower <= value <= upper:
+            raise self.error(role, f"the nominal value {value:g} must lie inside the range, the rule is "
+                                   f"lower ≤ nominal ≤ upper, got [{lower:g}, {upper:g}]")
+
+
+@specification
 class RingSpec(Spec):
     """The ring gear (module docstring); lengths [m], stiffnesses [N/m], angles [rad], cutoff [Hz]."""
 
@@ -115,6 +162,8 @@ class RingSpec(Spec):
     helix_angle: float = 0.0
     mesh_contact: str | None = None
     samples: tuple[RingSampleSpec, ...] = ()
+    design: RingDesignSpec | None = None
+    basis_tolerance: float | None = None
 
     RULES = {
         "inner_radius": Number("m", positive=True),
@@ -141,6 +190,8 @@ class RingSpec(Spec):
         "helix_angle": Angle(minimum=-45.0, maximum=45.0),
         "mesh_contact": Text(choices=MESH_CONTACTS, optional=True),
         "samples": SubList(RingSampleSpec),
+        "design": Sub((RingDesignSpec,), optional=True),
+        "basis_tolerance": Number("1", positive=True, maximum=0.5, optional=True),
     }
     DEFAULT_PATH = "ring"
 
@@ -152,9 +203,14 @@ class RingSpec(Spec):
         if self.waves is not None and self.max_wave is not None:
             raise self.error("waves", "give max_wave (the waves 0 … n_max) or waves (the list), not both")
         if self.cutoff is None:
-            for name in ("mesh_radius", "mesh_angles", "helix_angle", "mesh_contact", "samples"):
+            for name in ("mesh_radius", "mesh_angles", "helix_angle", "mesh_contact", "samples", "design",
+                         "basis_tolerance"):
                 if getattr(self, name):
-                    raise self.error(name, "only with a cutoff: the reduced ring's static corrections and basis points")
+                    raise self.error(name, "only with a cutoff: the reduced ring's static corrections, basis points, "
+                                           "design box and basis tolerance")
+        if self.design is not None:
+            for role in set(self.design.ranges) & {"gamma", "face_width", "support_transverse", "support_axial"}:
+                self.design.check_nominal(role, getattr(self, role))
         if self.mesh_angles and self.mesh_radius is None:
             raise self.error("mesh_radius", "required key is missing (the mesh angles need the contact-line radius)")
         lines = self.mesh_lines
@@ -209,10 +265,27 @@ def build_ring(spec: RingSpec, material: MaterialSpec | None = None, mesh_lines:
     lines = mesh_lines if mesh_lines is not None else spec.mesh_lines
     loads = [] if lines is None else lines.sites(flexible)
     samples = _checked_samples(spec, flexible)
+    box = _checked_box(spec, flexible)
+    options = {} if box is None else {
+        "box": box, "tolerance": spec.basis_tolerance if spec.basis_tolerance is not None else DEFAULT_BOX_TOLERANCE,
+        "load_directions": None if lines is None else lines.normals}
     try:
-        return ReducedRing(flexible, cutoff=spec.cutoff, loads=loads, samples=samples)
+        return ReducedRing(flexible, cutoff=spec.cutoff, loads=loads, samples=samples, **options)
     except ModelError as error:
         raise ConfigError(f"{spec.key('cutoff')}: {error}") from None
+
+
+def _checked_box(spec: RingSpec, ring: FlexibleRing) -> dict[str, tuple[float, float]] | None:
+    """The design box as {full parameter name: (lower, upper)}, the nominal material values checked inside it."""
+    if spec.design is None or not spec.design.ranges:
+        return None
+    values = ring.values()
+    box = {}
+    for role, bounds in spec.design.ranges.items():
+        parameter = ring.ring_parameters[role]
+        spec.design.check_nominal(role, values[role])
+        box[parameter.name] = bounds
+    return box
 
 
 def _checked_samples(spec: RingSpec, ring: FlexibleRing) -> Sequence[dict[str, float]]:

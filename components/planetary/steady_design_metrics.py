@@ -29,6 +29,9 @@ a stage (one :class:`components.planetary.steady_state.StageSteadyState` per sta
 state (:func:`components.planetary.response.stage_response`, 4096 steps per mesh period, outputs at the same N
 instants) with the same aggregate over the same samples. The stated ``reference_tolerance`` is 1e-4 in these ratios:
 the harmonic balance at H ≥ 128 agrees with it within 3.2e-5 (docs/numerics.md, §Convergence in H and validation).
+The stability of the periodic state (its Floquet multipliers) is not checked at every iterate — that costs more than
+the solve — but the time-domain reference refuses an optimum with a multiplier |μ| ≥ 1, and the verification then
+fails with its message (the rigid-ring 5-MW stage at its rated speed nears |μ| = 1 as K_t falls to 6e10 N/m).
 The ring fields have no second evaluator here (their symbolic operators are checked against the numeric stress
 recovery in the steady-state tests); the verification lists them as unchecked.
 """

@@ -36,13 +36,13 @@ from components.planetary.commands import (
     add_configuration_arguments, add_parameter_arguments, configuration_overrides, parameter_values,
 )
 from components.planetary.config import load_stage
-from components.planetary.response import StageResponse, mesh_names, stage_response
+from components.planetary.response import StageResponse, mesh_names
 from components.planetary.ring_fields import ring_fields
 from components.planetary.stage import PlanetaryStage, build_stage
 from components.planetary.steady_state import StageSteadyState
 from components.ring.design_box import DesignBox
 from gearsym import ConfigError, Model, modal_analysis
-from gearsym.simulation import Simulator, TimeResponse
+from gearsym.simulation import TimeResponse
 from gearsym.static import static_equilibrium
 
 #: The design box of the seed paper's ring studies: γ from the smallest rim the toothing allows to 1.30 (seed §4,
@@ -51,23 +51,8 @@ FIVE_MW_BOX = {"ring.gamma": (1.06, 1.30), "ring.support_transverse": (6e10, 30e
 #: Targets: relative frequency and static-force differences; dynamic-factor and load-sharing differences as a
 #: fraction of their dynamic part.
 TARGETS = {"frequency": 3e-3, "static_force": 1e-3, "dynamic": 0.02}
-#: Steps per mesh period of the periodic steady state compared (the same for the box and the reference model).
-STEPS_PER_PERIOD = 256
 
 SteadyState = Callable[[PlanetaryStage, Model, Mapping[str, float]], StageResponse]
-
-
-def periodic_steady_state(steps_per_period: int = STEPS_PER_PERIOD) -> SteadyState:
-    """The steady state by :meth:`gearsym.simulation.Simulator.periodic` (HHT, ``steps_per_period``), one compile per model."""
-    simulators: weakref.WeakKeyDictionary[Model, Simulator] = weakref.WeakKeyDictionary()
-
-    def response(stage: PlanetaryStage, model: Model, values: Mapping[str, float]) -> StageResponse:
-        if model not in simulators:
-            simulators[model] = Simulator(model, "hht")
-        return stage_response(stage, model, simulators[model], values=values, periods=1,
-                              steps_per_period=steps_per_period)
-
-    return response
 
 
 def harmonic_steady_state(harmonics: int | None = None) -> SteadyState:

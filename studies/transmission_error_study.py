@@ -29,7 +29,7 @@ from studies.pin_error import PAPER as PIN_ERROR_PAPER
 from studies.report_text import partial_verdict, percent_change, times, verdict
 from studies.thickness import RING_PLANET_MESH_STIFFNESS
 from studies.sweep import Executor, StageCase
-from studies.thickness import CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, owned_executor
+from studies.thickness import CONFIG, FULL_RUN, QUICK_RUN, LoadSharingTask, evaluate_tasks, model_counts, owned_executor
 
 PARAMETER = "ring_planet1.te_amplitude"
 LABEL = "ring_planet1_te"
@@ -71,6 +71,19 @@ def static_references(mismatch: float, run: tuple[int, int], executor: Executor 
     return {name: r["load_sharing_coefficient"] for name, r in zip(points, results)}
 
 
+def transmission_error_claims(numbers: Mapping[str, Any]) -> dict[str, bool]:
+    """The verdicts of seed Fig. 12's claims on :func:`te_numbers`.
+
+    ``v_shaped_<ring>``: on that ring the minimum lies at the nominal 0.022 mm, the curve falling before it and rising
+    after it; ``flexible_less_sensitive``: the flexible ring's range of the coefficient over the amplitudes smaller than
+    the rigid ring's.
+    """
+    claims = {f"v_shaped_{ring}": bool(np.isclose(numbers[ring]["minimum_at_m"], NOMINAL, rtol=0, atol=1e-12)
+                                       and numbers[ring]["falls_then_rises"]) for ring in RINGS}
+    claims["flexible_less_sensitive"] = numbers["flexible"]["range"] < numbers["rigid"]["range"]
+    return claims
+
+
 #: Two ratios "agree" within this factor (either way).
 AGREEMENT_FACTOR = 2.0
 
@@ -101,8 +114,8 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
         "",
     ]
     at = {ring: numbers[ring]["minimum_at_m"] for ring in RINGS}
-    v_shaped = [ring for ring in RINGS
-                if np.isclose(at[ring], NOMINAL, rtol=0, atol=1e-12) and numbers[ring]["falls_then_rises"]]
+    claims = transmission_error_claims(numbers)
+    v_shaped = [ring for ring in RINGS if claims[f"v_shaped_{ring}"]]
     rises_both_sides = any(numbers[ring]["rise_below"] > 0 and numbers[ring]["rise_above"] > 0 for ring in RINGS)
     paper = [PAPER_RIGID[a] for a in (0.0, NOMINAL, 5e-5)]
     lowest = (f"* **The coefficient is lowest at 0.022 mm and rises on both sides** (criterion: on each ring the minimum at "
@@ -115,7 +128,7 @@ def _summary(numbers: Mapping[str, Any], quick: bool, run: tuple[int, int], seco
                    "and load the planets alike; a different amplitude on one planet adds an error of amplitude |a − 0.022 mm| "
                    "to that planet alone, so the coefficient grows with the mismatch on either side (a V, since the "
                    "coefficient is a maximum).")
-    less_sensitive = f["range"] < r["range"]
+    less_sensitive = claims["flexible_less_sensitive"]
     sensitivity = (f"* **The flexible ring is less sensitive** (criterion: a smaller range of the coefficient over 0…0.05 mm) — "
                    f"{verdict(less_sensitive)}: the flexible ring's range is {f['range']:.4f} against the rigid ring's "
                    f"{r['range']:.4f}" + (f" ({percent_change(f['range'], r['range'])})" if r["range"] > 0 else "")
@@ -177,6 +190,7 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
     with owned_executor(executor) as pool:
         rows = error_sweep({LABEL: PARAMETER}, amplitudes, resolution, pool, "Fig. 12 points")
         references = static_references(max(amplitudes) - NOMINAL, resolution, pool)
+    models = model_counts(rows)
     add_history_numbers(rows)
     numbers = te_numbers(rows)
     numbers["references"] = {"mismatch_m": max(amplitudes) - NOMINAL, **references}
@@ -189,11 +203,11 @@ def run(out: Path, quick: bool = False, executor: Executor | None = None) -> Stu
                            for e in histories} for ring in RINGS}
     files = [sweep_rows_csv(out / "transmission_error.csv", rows, "te_amplitude_mm"),
              histories_csv(out / "transmission_error_histories.csv", rows, LABEL, histories, "te"),
-             write_json_atomic(out / "transmission_error.json", {"quick": quick, "numbers": numbers}),
+             write_json_atomic(out / "transmission_error.json", {"quick": quick, **models, "numbers": numbers}),
              error_sweep_figure(curves, paper, history_data, out / "transmission_error.png", figure="Fig. 12",
                                 xlabel="static transmission error amplitude of planet 1's ring–planet mesh [mm]",
                                 history_label="planet 1 TE", marker_at=NOMINAL)]
     seconds = time.perf_counter() - start
     summary = _summary(numbers, quick, resolution, seconds)
     files.append(write_text_atomic(out / "transmission_error.md", summary + "\n"))
-    return StudyReport("transmission_error", summary, files, {"quick": quick, **numbers}, time.perf_counter() - start)
+    return StudyReport("transmission_error", summary, files, {"quick": quick, **models, **numbers}, time.perf_counter() - start)

@@ -9,6 +9,7 @@ say the same). Runtime: about 65 s (Fig. 10: 18 models) + 15 s (Fig. 11) + 16 s 
 from __future__ import annotations
 
 import csv
+import json
 from collections import defaultdict
 from pathlib import Path
 
@@ -77,6 +78,14 @@ def test_fig10_each_thickness_and_support_has_its_own_reduced_ring(thickness: Pa
     for support in PAPER_SUPPORTS:  # a thicker ring is heavier on the same springs: its support mode falls
         by_gamma = sorted((float(g), f) for (s, g), f in frequencies.items() if s == support)
         assert by_gamma[0][1] > by_gamma[-1][1]
+
+
+def test_fig10_rigid_ring_points_are_values_of_one_model(thickness: Path) -> None:
+    """The JSON summary's ``models_built``: one rigid-ring model for all (γ, support) points (parameter values), and a
+    flexible-ring model per point (its reduced basis is exact at its point only): 1 + 3 × 3 in the quick run."""
+    data = json.loads((thickness / "thickness.json").read_text())
+    assert data["models_built"] == 1 + len(PAPER_SUPPORTS) * 3
+    assert data["model_instances"]["built"] <= data["models_built"]
 
 
 def test_fig10_medium_and_high_support_load_sharing_hardly_changes_with_thickness(thickness: Path) -> None:
@@ -206,6 +215,18 @@ def test_fig12_flexible_ring_is_less_sensitive_to_the_transmission_error(transmi
 
 
 # ------------------------------------------------------------------------------------------ the task runner
+@pytest.mark.parametrize("study", ["pin_error", "transmission_error"])
+def test_error_sweeps_build_one_model_per_ring_type(study: str, request: pytest.FixtureRequest) -> None:
+    """Figs. 11 and 12 sweep the errors as parameter values: the JSON summary reports ``models_built`` = 2 (one model
+    per ring type, rigid and flexible), and no process built a model another had put in the model cache (at most
+    one build per model; a warm cache builds none)."""
+    out = request.getfixturevalue(study)
+    data = json.loads((out / f"{study}.json").read_text())
+    assert data["models_built"] == 2
+    instances = data["model_instances"]
+    assert instances["built"] <= 2 and instances["built"] + instances["loaded_from_cache"] >= 2
+
+
 def test_sweep_tasks_give_identical_results_serially_and_over_processes() -> None:
     """The studies' task runner gives the same bits in the calling process and in worker processes (BLAS on one thread)."""
     case = StageCase("five_mw", ring="rigid", periods=1, steps_per_period=128)

@@ -16,10 +16,24 @@ Parameter values (``values={"operating.carrier_speed": -1.0}``) change a built m
 configuration overrides (``{"ring.cutoff": 3000.0}``, ``{"stage.planets": 4}``) change what is built. A value
 outside a parameter's valid range (the flexible ring's design box ``[ring.design]``) is refused naming it.
 
-The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS` (``"time"``: the
-periodic solution of the time-domain dynamics by the one-period monodromy, :meth:`gearsym.simulation.Simulator.periodic`);
-a method is a function ``(model, values, *, periods, outputs_per_period, **options) -> (StageResponse, settings)``,
-so a frequency-domain method plugs in by name.
+Build once, reuse: the built stage and its assembled model are kept in the on-disk model cache
+(:mod:`gearsym.model_cache`, folder ``$GEARSYM_CACHE/models``) under a hash of the configuration (the typed
+spec as its canonical configuration table, :func:`model_cache_key`) and of the code version, so that a
+second process or a sweep worker loads the model instead of building it; :attr:`PlanetaryModel.provenance`
+says which happened. ``load(..., cache=False)`` or ``GEARSYM_MODEL_CACHE=off`` builds without the cache.
+
+The steady state is computed by a method registered in :data:`STEADY_STATE_METHODS`:
+
+* ``"harmonic"`` (the default): harmonic balance in the mesh harmonics
+  (:func:`components.planetary.steady_state.harmonic_method`, docs/numerics.md, §Frequency-domain steady state).
+  It is the default because it is both faster and more accurate: on the flexible 5-MW stage its mesh forces are
+  within 0.15 % of their dynamic part of HHT at 4096 steps per period, where the time-domain default (HHT at
+  1024 steps) is 0.8 % off, at about 1/85 of the monodromy's time; and its results are differentiable
+  (:meth:`PlanetaryModel.sensitivity`). It solves the linear model: meshes with loss of contact need ``"time"``.
+* ``"time"``: the periodic solution of the time-domain dynamics by the one-period monodromy
+  (:meth:`gearsym.simulation.Simulator.periodic`).
+
+A method is a function ``(model, values, *, periods, outputs_per_period, **options) -> (StageResponse, settings)``.
 
 The built-in configurations ship in ``components/planetary/configs`` (:func:`builtin_configurations`).
 """
@@ -27,6 +41,7 @@ The built-in configurations ship in ``components/planetary/configs`` (:func:`bui
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import threading
 import time
@@ -37,14 +52,19 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any, Protocol
 
-from components.planetary.mode_types import classify_modes
+from components.planetary.mode_types import classified_stage_modes
 from components.planetary.response import StageResponse, stage_response
 from components.planetary.results import ModesResult, SteadyState
+from components.planetary.sensitivity import SensitivityResult, steady_state_sensitivity
 from components.planetary.spec import LumpedRingSpec, StageSpec
 from components.planetary.config import load_stage
 from components.planetary.stage import PlanetaryStage, build_stage
+from components.planetary.steady_metrics import SteadyMetrics
+from components.planetary.steady_state import StageSteadyState, harmonic_method
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
+from gearsym.model_cache import load_or_build
 from gearsym.parallel import single_threaded_blas
+from gearsym.periodic_steady_state import DEFAULT_HARMONICS
 from gearsym.simulation import Simulator
 
 #: The configuration used when none is named (``gearsym run``, ``gearsym modes`` …).
@@ -59,6 +79,10 @@ DEFAULT_RING_CUTOFF = 2000.0
 DEFAULT_STEPS_PER_PERIOD = 1024
 #: Mesh periods of a steady state when neither ``periods`` nor ``duration`` is given.
 DEFAULT_PERIODS = 2
+#: The steady-state method when none is named (module docstring: faster and more accurate than "time").
+DEFAULT_STEADY_STATE_METHOD = "harmonic"
+#: Options only the time-domain method takes: given without a ``method``, they choose ``"time"``.
+TIME_DOMAIN_OPTIONS = frozenset({"scheme", "steps_per_period", "alpha", "threads"})
 
 
 # ------------------------------------------------------------------------------ configurations
@@ -114,13 +138,24 @@ def build(spec: StageSpec) -> tuple[PlanetaryStage, Model]:
     return stage, stage.system.assemble()
 
 
+#: File-name prefix of the planetary models' entries in the model cache.
+CACHE_ENTRY_NAME = "planetary"
+
+
+def model_cache_key(spec: StageSpec) -> dict[str, Any]:
+    """What identifies the model of ``spec`` in the model cache besides the code version: the spec as its
+    configuration table (:meth:`gearsym.spec.Spec.to_mapping`; equal specs give equal tables, whatever file or
+    overrides they came from). :func:`gearsym.model_cache.entry_key` canonicalises and hashes it."""
+    return {"model": "components.planetary stage", "configuration": spec.to_mapping()}
+
+
 def load(source: str | Path | StageSpec = DEFAULT_CONFIGURATION, overrides: Mapping[str, Any] | None = None, *,
-         ring: str | None = None) -> PlanetaryModel:
+         ring: str | None = None, cache: bool = True) -> PlanetaryModel:
     """The model of a stage: ``source`` a built-in name ("five_mw", "lin_parker_1999"), a TOML path or a
     :class:`StageSpec`; ``overrides`` configuration keys (``{"ring.cutoff": 3000.0}``); ``ring`` "rigid" or
-    "flexible" (module docstring)."""
+    "flexible"; ``cache`` False builds without the model cache (module docstring)."""
     spec, origin = read_spec(source, overrides, ring=ring)
-    return PlanetaryModel(spec, origin)
+    return PlanetaryModel(spec, origin, cache=cache)
 
 
 # ------------------------------------------------------------------------------ the model
@@ -146,15 +181,29 @@ class SteadyStateMethod(Protocol):
 
 
 class PlanetaryModel:
-    """A built planetary stage: its spec, the stage's components and the assembled model (module docstring)."""
+    """A built planetary stage: its spec, the stage's components and the assembled model (module docstring).
 
-    def __init__(self, spec: StageSpec, source: str = "python") -> None:
+    ``cache``: take the stage and model from the model cache, building and saving them on a miss (True), or
+    build them here (False). :attr:`provenance` says which happened.
+    """
+
+    def __init__(self, spec: StageSpec, source: str = "python", *, cache: bool = True) -> None:
         start = time.perf_counter()
         self.spec = spec
         self.source = source
-        self.stage, self.model = build(spec)
+        if cache:
+            obtained = load_or_build(model_cache_key(spec), functools.partial(build, spec), name=CACHE_ENTRY_NAME)
+            (self.stage, self.model), loaded, entry = obtained.value, obtained.loaded, obtained.path
+        else:
+            (self.stage, self.model), loaded, entry = build(spec), False, None
         self.build_seconds = time.perf_counter() - start
+        self.provenance: dict[str, Any] = {"loaded_from_cache": loaded, "cache_entry": None if entry is None else str(entry),
+                                           "seconds": self.build_seconds}
+        """How the model was obtained: ``loaded_from_cache`` (False: built in this process), the cache entry
+        (None: the cache was off) and the wall time [s] of building or loading."""
         self._simulators: dict[str, Simulator] = {}
+        self._harmonic: dict[tuple[Any, ...], StageSteadyState] = {}
+        self._steady_metrics: dict[int, SteadyMetrics] = {}
 
     def __repr__(self) -> str:
         return f"PlanetaryModel({self.spec.name!r} from {self.source}: {self.model.size} coordinates)"
@@ -192,24 +241,49 @@ class PlanetaryModel:
             self._simulators[scheme] = Simulator(self.model, scheme)
         return self._simulators[scheme]
 
+    def harmonic_steady_state(self, harmonics: int | None = None, **options: Any) -> StageSteadyState:
+        """The stage's harmonic-balance steady state in ``harmonics`` harmonics (default
+        :data:`gearsym.periodic_steady_state.DEFAULT_HARMONICS`), built once per H and ``options`` (those of
+        :class:`gearsym.periodic_steady_state.PeriodicSteadyState`: check_stability, tolerance, samples …)."""
+        key = (harmonics or DEFAULT_HARMONICS, tuple(sorted(options.items())))
+        if key not in self._harmonic:
+            self._harmonic[key] = StageSteadyState(self.stage, self.model, key[0], **options)
+        return self._harmonic[key]
+
+    def steady_metrics(self, harmonics: int | None = None) -> SteadyMetrics:
+        """The steady-state metrics as CasADi Functions of the parameters (:class:`SteadyMetrics`), on the
+        Floquet-checked harmonic-balance steady state in ``harmonics`` harmonics; built once per H."""
+        key = harmonics or DEFAULT_HARMONICS
+        if key not in self._steady_metrics:
+            self._steady_metrics[key] = SteadyMetrics(self.harmonic_steady_state(key))
+        return self._steady_metrics[key]
+
     # -------------------------------------------------------------- analyses
     def modes(self, values: Mapping[str, float] | None = None, count: int | None = None) -> ModesResult:
-        """The lowest ``count`` modes (all if None) at the parameter values, classified by type."""
+        """The lowest ``count`` modes (all if None) at the parameter values, classified by type (repeated modes in the
+        symmetry-adapted basis their types are decided on, :func:`~components.planetary.mode_types.classify`)."""
         values = self.checked_values(values)
-        modes = modal_analysis(self.model, values, count=count)
-        elastic = [self.stage.ring] if hasattr(self.stage.ring, "harmonic_mass_forms") else []
-        types = classify_modes(self.model, modes, self.stage.central_members, self.stage.planet_members,
-                               elastic=elastic, spatial=self.spec.spatial)
-        return ModesResult(self.spec, self.source, values, self.model.name, self.model.size, modes, types)
+        modes, types = classified_stage_modes(self.stage, self.model, modal_analysis(self.model, values, count=count))
+        return ModesResult(self.spec, self.source, values, self.model.name, self.model.size, modes, types,
+                           stage=self.stage, model=self.model)
 
     def simulate(self, values: Mapping[str, float] | None = None, *, periods: int | None = None,
-                 duration: float | None = None, method: str = "time", outputs_per_period: int = 128,
+                 duration: float | None = None, method: str | None = None, outputs_per_period: int = 128,
                  **options: Any) -> SteadyState:
         """The periodic steady state at the parameter values, recorded over ``periods`` mesh periods (default 2)
         or at least ``duration`` seconds; ``method`` from :data:`STEADY_STATE_METHODS`, ``options`` its own
-        (``"time"``: ``scheme`` "hht" | "rk4", ``steps_per_period``, ``alpha``, ``threads``)."""
+        (``"harmonic"``: ``harmonics``, ``check_stability``, ``tolerance``; ``"time"``: ``scheme`` "hht" | "rk4",
+        ``steps_per_period``, ``alpha``, ``threads``). ``method`` None: ``"time"`` if a time-domain option
+        (:data:`TIME_DOMAIN_OPTIONS`) is given, else :data:`DEFAULT_STEADY_STATE_METHOD`."""
+        if method is None:
+            method = "time" if TIME_DOMAIN_OPTIONS & set(options) else DEFAULT_STEADY_STATE_METHOD
         if method not in STEADY_STATE_METHODS:
             raise AnalysisError(f"method {method!r}: unknown steady-state method; use one of {sorted(STEADY_STATE_METHODS)}")
+        accepted = method_options(STEADY_STATE_METHODS[method])
+        unknown = sorted(set(options) - accepted)
+        if unknown:
+            raise AnalysisError(f"options {unknown} are not options of the steady-state method {method!r}; "
+                                f"its options: {sorted(accepted)}")
         if periods is not None and duration is not None:
             raise AnalysisError("give periods or duration, not both")
         if duration is not None and not duration > 0:
@@ -226,7 +300,16 @@ class PlanetaryModel:
                                                           outputs_per_period=outputs_per_period, **options)
         seconds = {"build": self.build_seconds, **settings.pop("seconds", {}), "total": time.perf_counter() - start}
         return SteadyState(self.spec, self.source, values, self.model.name, self.model.size, method, settings,
-                           frequency, periods, response, self.stage, seconds)
+                           frequency, periods, response, self.stage, seconds, model=self.model)
+
+    def sensitivity(self, of: Sequence[str], wrt: Sequence[str], values: Mapping[str, float] | None = None,
+                    check: bool = False, *, harmonics: int | None = None, relative_step: float = 1e-4
+                    ) -> SensitivityResult:
+        """Exact derivatives of steady-state metrics ``of`` with respect to parameters ``wrt`` at ``values``
+        (:func:`components.planetary.sensitivity.steady_state_sensitivity`: AD through the harmonic balance;
+        ``check``: each against Richardson central differences of the same method, step ``relative_step``·|z|)."""
+        return steady_state_sensitivity(self, list(of), list(wrt), self.checked_values(values), check,
+                                        harmonics=harmonics, relative_step=relative_step)
 
     def sweep(self, points: Sequence[Mapping[str, float]], executor: Any = None, *, progress: bool = True,
               **run: Any) -> list[dict[str, Any]]:
@@ -264,8 +347,21 @@ def time_domain(model: PlanetaryModel, values: Mapping[str, float], *, periods: 
                       "seconds": {"compile": compiled, "run": time.perf_counter() - start}}
 
 
+def describe_method(metrics: Mapping[str, Any]) -> str:
+    """How a steady state was computed, in words, from its :meth:`SteadyState.metrics`."""
+    if metrics["method"] == "time":
+        return f"scheme {metrics['scheme']}, step {metrics['step_s']:.4g} s"
+    return f"harmonic balance, H = {metrics['harmonics']} ({metrics['samples']} instants per period)"
+
+
+def method_options(method: SteadyStateMethod) -> set[str]:
+    """The names of a steady-state method's own options (its keyword-only parameters but periods, outputs_per_period)."""
+    parameters = inspect.signature(method).parameters.values()
+    return {p.name for p in parameters if p.kind == p.KEYWORD_ONLY} - {"periods", "outputs_per_period"}
+
+
 #: name → steady-state method (module docstring).
-STEADY_STATE_METHODS: dict[str, SteadyStateMethod] = {"time": time_domain}
+STEADY_STATE_METHODS: dict[str, SteadyStateMethod] = {"harmonic": harmonic_method, "time": time_domain}
 
 
 # ------------------------------------------------------------------------------ sweeps in workers

@@ -121,12 +121,13 @@ def test_stage_metric_gradients_match_central_differences(rigid):
 @pytest.mark.slow
 def test_flexible_ring_field_gradients_match_central_differences(flexible):
     """Maximum ring von Mises stress and deformation (exact and KS) and the dynamic factors of the flexible stage
-    with respect to γ, E, the face width, the ring supports and a pin error. The reduced ring's basis is fixed at
-    its nominal point, so these are exact derivatives of the reduced model (module components.planetary.steady_ring_fields)."""
+    with respect to the parameters of the ring's design box (γ, the ring supports) and a pin error. The reduced ring's
+    basis is fixed over the box, so these are exact derivatives of the reduced model
+    (module components.planetary.steady_ring_fields); the face width and E are pinned at the basis point."""
     stage, model = flexible
     names = ["ring_von_mises", "ring_deformation", "ring_von_mises:ks", "ring_deformation:ks",
              "dynamic_factor.ring_planet", "load_sharing.sun_planet"]
-    wrt = ["ring.gamma", "ring.youngs_modulus", "ring.face_width", "ring.support_transverse", "planet1_bearing.e_y"]
+    wrt = ["ring.gamma", "ring.support_transverse", "ring.support_axial", "planet1_bearing.e_y"]
     _check_gradients(stage, model, names, wrt)
 
 

@@ -394,7 +394,7 @@ class _HarmonicAdjointFunction(_HarmonicDerivative):
 class SampledFunction(BufferCallback):
     """(T, p) → f(t_j, p) at the N instants t_j = jT/N of the period, for a Function f(t, p) with vector outputs.
 
-    Each output is (rows × N); the samples of the last few (T, p) are kept. Its derivatives come from the sampled sparse Jacobian [∂f/∂t, ∂f/∂p](t_j, p) —
+    Each output is (rows × N); the samples of the last few (T, the parameters f depends on) are kept. Its derivatives come from the sampled sparse Jacobian [∂f/∂t, ∂f/∂p](t_j, p) —
     one mapped evaluation per parameter set, kept — contracted with the seeds:
     ḟ_j = ∂f/∂t(t_j)·(j/N)·Ṫ + ∂f/∂p(t_j)·ṗ and T̄ = Σ_j (j/N) ∂f/∂tᵀ f̄_j, p̄ = Σ_j ∂f/∂pᵀ f̄_j. For an excitation that
     depends on a few parameters per output (a mesh's mean stiffness, error amplitude, the speed) a reverse sweep
@@ -412,6 +412,9 @@ class SampledFunction(BufferCallback):
                                                                       ca.vertcat(*[ca.jacobian(y, p) for y in outputs])])
         pattern = ca.vertcat(*[ca.jacobian(y, p) for y in outputs]).sparsity()
         self._rows, self._cols = (np.array(a, dtype=int) for a in pattern.get_triplet())
+        #: the parameters f depends on (structurally): the kept samples are looked up by these alone, so a change of
+        #: any other parameter (a bearing stiffness for a mesh's excitation) reuses them
+        self._relevant = np.unique(self._cols)
         self.fractions = np.arange(samples) / samples
         period, parameters = ca.MX.sym("T"), ca.MX.sym("p", self.parameters)
         times = period * ca.DM(self.fractions).T
@@ -429,10 +432,13 @@ class SampledFunction(BufferCallback):
 
     def compute(self, inputs: list[np.ndarray]) -> list[np.ndarray]:
         period, p = float(inputs[0][0, 0]), inputs[1]
-        key = b"values" + np.concatenate([[period], p.ravel()]).tobytes()
+        key = b"values" + self._key(period, p)
         if key not in self._kept:
             self._keep(key, self._values(period, p))
         return self._kept[key]
+
+    def _key(self, period: float, p: np.ndarray) -> bytes:
+        return np.concatenate([[period], np.asarray(p, dtype=float).ravel()[self._relevant]]).tobytes()
 
     def _keep(self, key: bytes, value) -> None:
         self._kept[key] = value
@@ -441,7 +447,7 @@ class SampledFunction(BufferCallback):
 
     def jacobians(self, period: float, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(∂f/∂t at the instants (outputs × N), ∂f/∂p nonzeros (nonzeros × N)) for the Jacobian pattern."""
-        key = b"jacobians" + np.concatenate([[period], p.ravel()]).tobytes()
+        key = b"jacobians" + self._key(period, p)
         if key not in self._kept:
             d_t = self._jacobian(period, p)[0]
             self._keep(key, (d_t, self._jacobian.nonzeros(1).reshape(self.samples, -1).T))

@@ -33,14 +33,14 @@ from components.gears.geometry import Gear, GearPair
 from components.gears.phasing import check_assembly
 from components.gears.stiffness import SHAPE_MODELS
 from components.material import MaterialSpec
-from components.ring.spec import RingSpec
+from components.ring.spec import MESH_CONTACTS, RingSpec
 from components.shaft.spec import ShaftSpec
 from gearsym import ConfigError, ModelError
 from gearsym.spec import REQUIRED, Angle, Flag, Integer, Number, Speed, Spec, Sub, SubList, Text, specification
 
 MODELS = ("planar", "spatial")
 HANDS = {"right": 1, "left": -1}
-CONTACTS = ("line", "point")
+CONTACTS = MESH_CONTACTS
 MESH_TYPES = ("sun_planet", "ring_planet")
 #: Relative tolerance of the geometric consistency checks between tables (ring bore against the tip circle, …).
 GEOMETRY_TOLERANCE = 1e-6
@@ -534,6 +534,8 @@ class StageSpec(Spec):
         for name in ("mesh_radius", "mesh_angles"):
             if getattr(ring, name):
                 raise ring.error(name, "not used in a stage: the stage puts the contact lines where its planets mesh")
+        if ring.mesh_contact is not None:
+            raise ring.error("mesh_contact", "not used in a stage: ring_planet.contact says where the meshes act on the ring")
         pitch = gears.ring_planet.operating_pitch_radius(gears.ring)
         if ring.flexible and ring.inner_radius * ring.gamma < pitch:
             raise ring.error("gamma", f"the ring's outer radius γR0 = {ring.inner_radius * ring.gamma:g} m must exceed "

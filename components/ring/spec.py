@@ -1,17 +1,19 @@
 """The ring gear as a typed, validated specification, and the ring it builds.
 
 :class:`RingSpec` holds what a ``[ring]`` table holds (:mod:`components.ring.config` documents the format):
-the model ("flexible" or "rigid"), the annulus (R0, B, γ), the support stiffnesses, the Ritz orders and
-quadrature of the flexible ring, its Rayleigh damping and, with a ``cutoff``, the reduction to the modes
-below it plus the static corrections of the mesh loads along the contact lines (:class:`MeshLines`) and at
-further parameter points (``samples``). The flexible-only fields are ignored by the rigid ring, so that one
+the model ("flexible" or "rigid"), the annulus (R0, B, γ), the support stiffnesses and the reading of the end
+springs' measure that gives them their meaning (``support_measure``, :mod:`components.ring.end_springs`), the
+Ritz orders, circumferential waves and families and the quadrature of the flexible ring, its Rayleigh damping
+and, with a ``cutoff``, the reduction to the modes below it plus the static corrections of the mesh loads along
+the contact lines or at their midpoints (:class:`MeshLines`) and at further parameter points (``samples``). The flexible-only fields are ignored by the rigid ring, so that one
 table serves both models. Every field is checked on construction (:data:`RingSpec.RULES`,
 :mod:`gearsym.spec`); :func:`build_ring` makes the ring component: a
 :class:`~components.ring.flexible.FlexibleRing`, a :class:`~components.ring.reduction.ReducedRing` or a
 :class:`~components.ring.rigid.RigidRing`.
 
-A planetary stage computes the contact lines from its gear geometry and passes them to :func:`build_ring`
-as :class:`MeshLines`; a ring on its own takes them from ``mesh_radius``, ``mesh_angles`` and ``helix_angle``.
+A planetary stage computes the contact lines from its gear geometry and its ring–planet contact and passes them
+to :func:`build_ring` as :class:`MeshLines`; a ring on its own takes them from ``mesh_radius``, ``mesh_angles``,
+``helix_angle`` and ``mesh_contact``.
 """
 
 from __future__ import annotations
@@ -21,22 +23,35 @@ from dataclasses import dataclass
 
 from components.material import MaterialSpec
 from components.ring.base import BOUNDS_TOLERANCE, RingBase
+from components.ring.end_springs import DEFAULT_MEASURE, MEASURES
 from components.ring.flexible import DEFAULT_AXIAL_ORDER, DEFAULT_MAX_WAVE, DEFAULT_RADIAL_ORDER, FlexibleRing
+from components.ring.layout import FAMILIES
 from components.ring.reduction import ReducedRing
 from components.ring.rigid import RigidRing
+from components.ring.sites import RingSite
 from gearsym import ConfigError, ModelError
-from gearsym.spec import REQUIRED, Angle, Angles, Integer, Number, Spec, SubList, Text, specification
+from gearsym.spec import REQUIRED, Angle, Angles, Choices, Integer, Integers, Number, Spec, SubList, Text, specification
 
 MODELS = ("flexible", "rigid")
+#: Where the mesh loads act on the ring: averaged along each contact line, or at its midpoint x = B/2 (seed eq. 9).
+MESH_CONTACTS = ("line", "point")
 
 
 @dataclass(frozen=True)
 class MeshLines:
-    """The mesh contact lines on the ring: their radius [m], their angles θ [rad] and helix angle β [rad]."""
+    """The mesh contact lines on the ring: their radius [m], their angles θ [rad] and helix angle β [rad], and where
+    the mesh acts on each (``contact``: "line", averaged along it, or "point", at its midpoint x = B/2)."""
 
     radius: float
     angles: tuple[float, ...]
     helix_angle: float = 0.0
+    contact: str = "line"
+
+    def sites(self, ring: RingBase) -> list[RingSite]:
+        """The places of the mesh loads on ``ring``: the contact lines, or their midpoints at x = B/2."""
+        if self.contact == "point":
+            return [ring.point(0.5 * ring.face_width(), theta, radius=self.radius) for theta in self.angles]
+        return [ring.contact_line(theta, radius=self.radius, helix_angle=self.helix_angle) for theta in self.angles]
 
     def outside(self, inner_radius: float, gamma: float) -> bool:
         """True if the lines leave the annulus R0 ≤ r ≤ γR0 (to the tolerance of :meth:`RingBase.check_site`)."""
@@ -84,9 +99,12 @@ class RingSpec(Spec):
     model: str = "flexible"
     name: str = "ring"
     front_face: float = 0.0
+    support_measure: str = DEFAULT_MEASURE
     axial_order: int = DEFAULT_AXIAL_ORDER
     radial_order: int = DEFAULT_RADIAL_ORDER
-    max_wave: int = DEFAULT_MAX_WAVE
+    max_wave: int | None = None
+    waves: tuple[int, ...] | None = None
+    families: tuple[str, ...] = FAMILIES
     axial_points: int | None = None
     radial_points: int | None = None
     mass_damping: float | None = None
@@ -95,6 +113,7 @@ class RingSpec(Spec):
     mesh_radius: float | None = None
     mesh_angles: tuple[float, ...] = ()
     helix_angle: float = 0.0
+    mesh_contact: str | None = None
     samples: tuple[RingSampleSpec, ...] = ()
 
     RULES = {
@@ -106,9 +125,12 @@ class RingSpec(Spec):
         "model": Text(choices=MODELS),
         "name": Text(),
         "front_face": Number("m"),
+        "support_measure": Text(choices=MEASURES),
         "axial_order": Integer(minimum=0),
         "radial_order": Integer(minimum=0),
-        "max_wave": Integer(minimum=0),
+        "max_wave": Integer(minimum=0, optional=True),
+        "waves": Integers(minimum=0, ascending=True, optional=True),
+        "families": Choices(FAMILIES),
         "axial_points": Integer(optional=True),
         "radial_points": Integer(optional=True),
         "mass_damping": Number("1/s", nonnegative=True, optional=True),
@@ -117,6 +139,7 @@ class RingSpec(Spec):
         "mesh_radius": Number("m", positive=True, optional=True),
         "mesh_angles": Angles(),
         "helix_angle": Angle(minimum=-45.0, maximum=45.0),
+        "mesh_contact": Text(choices=MESH_CONTACTS, optional=True),
         "samples": SubList(RingSampleSpec),
     }
     DEFAULT_PATH = "ring"
@@ -126,8 +149,10 @@ class RingSpec(Spec):
             value, minimum = getattr(self, points), getattr(self, order) + 4
             if value is not None and value < minimum:
                 raise self.error(points, f"must be ≥ {minimum}, got {value}")
+        if self.waves is not None and self.max_wave is not None:
+            raise self.error("waves", "give max_wave (the waves 0 … n_max) or waves (the list), not both")
         if self.cutoff is None:
-            for name in ("mesh_radius", "mesh_angles", "helix_angle", "samples"):
+            for name in ("mesh_radius", "mesh_angles", "helix_angle", "mesh_contact", "samples"):
                 if getattr(self, name):
                     raise self.error(name, "only with a cutoff: the reduced ring's static corrections and basis points")
         if self.mesh_angles and self.mesh_radius is None:
@@ -145,16 +170,24 @@ class RingSpec(Spec):
 
     @property
     def mesh_lines(self) -> MeshLines | None:
-        """The contact lines of ``mesh_radius``/``mesh_angles``/``helix_angle`` (None without them)."""
+        """The contact lines of ``mesh_radius``/``mesh_angles``/``helix_angle``/``mesh_contact`` (None without them)."""
         if not self.mesh_angles:
             return None
-        return MeshLines(self.mesh_radius, self.mesh_angles, self.helix_angle)
+        return MeshLines(self.mesh_radius, self.mesh_angles, self.helix_angle, self.mesh_contact or "line")
+
+    @property
+    def wave_options(self) -> dict[str, object]:
+        """The flexible ring's circumferential waves: ``max_wave`` (default 40) or ``waves``, and ``families``."""
+        if self.waves is not None:
+            return {"waves": self.waves, "families": self.families}
+        return {"max_wave": DEFAULT_MAX_WAVE if self.max_wave is None else self.max_wave, "families": self.families}
 
 
 def build_ring(spec: RingSpec, material: MaterialSpec | None = None, mesh_lines: MeshLines | None = None) -> RingBase:
     """The ring of ``spec`` in ``material`` (None: steel): rigid, flexible, or reduced (with a cutoff).
 
-    ``mesh_lines``: the contact lines of the mesh loads (a stage's, from its geometry); default the spec's own.
+    ``mesh_lines``: the contact lines of the mesh loads (a stage's, from its geometry and its ring–planet contact);
+    default the spec's own. The reduced ring's static corrections are the responses to unit loads there.
     A cutoff below the first mode, or a basis point whose values break a parameter's rule, raises
     :class:`gearsym.ConfigError` naming ``cutoff`` or ``samples[i]``.
     """
@@ -162,19 +195,19 @@ def build_ring(spec: RingSpec, material: MaterialSpec | None = None, mesh_lines:
         "inner_radius": spec.inner_radius, "face_width": spec.face_width, "gamma": spec.gamma,
         "support_transverse": spec.support_transverse, "support_axial": spec.support_axial,
         "front_face": spec.front_face, "material": None if material is None else material.as_dict(),
+        "support_measure": spec.support_measure,
     }
     if not spec.flexible:
         return RigidRing(spec.name, **common)
     flexible = FlexibleRing(
-        spec.name, **common, axial_order=spec.axial_order, radial_order=spec.radial_order, max_wave=spec.max_wave,
+        spec.name, **common, axial_order=spec.axial_order, radial_order=spec.radial_order, **spec.wave_options,
         axial_points=spec.axial_points, radial_points=spec.radial_points, mass_damping=spec.mass_damping,
         stiffness_damping=spec.stiffness_damping,
     )
     if spec.cutoff is None:
         return flexible
     lines = mesh_lines if mesh_lines is not None else spec.mesh_lines
-    loads = [] if lines is None else [flexible.contact_line(theta, radius=lines.radius, helix_angle=lines.helix_angle)
-                                      for theta in lines.angles]
+    loads = [] if lines is None else lines.sites(flexible)
     samples = _checked_samples(spec, flexible)
     try:
         return ReducedRing(flexible, cutoff=spec.cutoff, loads=loads, samples=samples)

@@ -66,9 +66,16 @@ def left_multiply(matrix: np.ndarray, array: np.ndarray) -> np.ndarray:
     return (matrix @ array.transpose(1, 0, 2).reshape(n, K * q)).reshape(-1, K, q).transpose(1, 0, 2)
 
 
-def default_samples(harmonics: int) -> int:
-    """The smallest power of two N ≥ 8H (module docstring: the sampled excitation's aliasing below the truncation)."""
-    return 1 << math.ceil(math.log2(8 * harmonics))
+def default_samples(harmonics: int, multiple: int = 1) -> int:
+    """The smallest N = ``multiple``·2^k ≥ 8H (module docstring: the sampled excitation's aliasing below the truncation).
+
+    ``multiple``: a number whose fractions of the period must be sampling instants — e.g. the planet count of a stage
+    whose meshes are phased by multiples of T/planets, so that every planet's excitation is sampled at the same phases
+    and the planets' symmetry holds to round-off (with N = 2048 for 5 planets it was broken at 5e-6 of the force).
+    """
+    if isinstance(multiple, bool) or int(multiple) != multiple or multiple < 1:
+        raise AnalysisError(f"multiple = {multiple!r} breaks the rule: an integer ≥ 1")
+    return int(multiple) << max(0, math.ceil(math.log2(8 * harmonics / multiple)))
 
 
 @dataclass(frozen=True)

@@ -93,3 +93,17 @@ def test_cli_sensitivity_and_simulate_method(capsys):
     assert data["check"] is None
     assert main(["simulate", "--ring", "rigid", "--method", "harmonic", "--scheme", "rk4"]) == 2
     assert "--scheme chooses the time integrator: it needs --method time" in capsys.readouterr().err
+
+
+def test_the_planets_share_alike_to_round_off_without_errors(rigid):
+    """Equally spaced planets without errors: each mesh force is planet 1's shifted by a multiple of T_m/5 (the
+    meshes' phasing), to round-off, because the default samples N are a multiple of the planet count (with N = 2048
+    the sampled kinked stiffness broke this at 5e-6 of the force)."""
+    steady = rigid.harmonic_steady_state(HARMONICS)
+    assert steady.steady.grid.samples % rigid.spec.planets == 0
+    response, state = steady.solve()
+    forces = response.forces["sun_planet"]
+    step = state.grid.samples // rigid.spec.planets
+    for i in range(1, rigid.spec.planets):
+        error = min(np.abs(np.roll(forces[:, 0], -k * step) - forces[:, i]).max() for k in range(rigid.spec.planets))
+        assert error <= 1e-10 * np.abs(forces).max(), (i, error)

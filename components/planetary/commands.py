@@ -143,9 +143,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def _signal(args: argparse.Namespace) -> int:
     model = load(args.config or DEFAULT_CONFIGURATION, configuration_overrides(args), ring=args.ring)
-    # the time-domain steady state: it keeps the planets' symmetry to round-off, which the equal-spacing rule of the
-    # sensor lines tests at 1e-8 of the largest line (the harmonic balance breaks it at ≈ 1e-7, measured)
-    state = model.simulate(periods=1, outputs_per_period=sensor_sampling(model.stage), method="time")
+    state = model.simulate(periods=1, outputs_per_period=sensor_sampling(model.stage))
     result = state.sensor_signal(math.radians(args.sensor_angle_deg), args.revolutions)
     written = write_sensor_figures(result, Path(args.out), floor=args.floor, formats=figure_formats(args)) if args.out else []
     print_sensor_lines(result, args.floor, args.json)

@@ -21,7 +21,7 @@ from components.planetary.metrics import dynamic_factor, load_sharing_coefficien
 from components.planetary.response import MESH_TYPES, StageResponse, mesh_names
 from components.planetary.stage import PlanetaryStage
 from gearsym import Model, ca
-from gearsym.harmonic_balance import SOLVER_TOLERANCE
+from gearsym.harmonic_balance import SOLVER_TOLERANCE, default_samples
 from gearsym.harmonic_callbacks import BufferedFunction
 from gearsym.periodic_steady_state import DEFAULT_HARMONICS, HarmonicSteadyState, PeriodicSteadyState, response_at
 
@@ -42,12 +42,16 @@ def mesh_period(stage: PlanetaryStage, model: Model) -> ca.SX | float:
 class StageSteadyState:
     """The harmonic-balance steady state of ``stage`` (its assembled ``model``) in ``harmonics`` harmonics.
 
-    ``options``: those of :class:`PeriodicSteadyState` (samples, check_stability, floquet_steps, tolerance).
+    ``options``: those of :class:`PeriodicSteadyState` (samples, check_stability, floquet_steps, tolerance); the
+    default samples N are a multiple of the planet count (:func:`gearsym.harmonic_balance.default_samples`): the
+    meshes are phased by multiples of T_m/planets, so every planet's excitation is sampled at the same phases.
     """
 
     def __init__(self, stage: PlanetaryStage, model: Model, harmonics: int = DEFAULT_HARMONICS, **options) -> None:
         self.stage = stage
         self.model = model
+        if options.get("samples") is None and isinstance(harmonics, int) and harmonics >= 1:
+            options["samples"] = default_samples(harmonics, stage.spec.planets)
         self.steady = PeriodicSteadyState(model, mesh_period(stage, model), harmonics, **options)
         names = list(self.steady.springs.names)
         #: rows of the excited springs (steady.springs order) of each mesh type, in planet order

@@ -77,8 +77,7 @@ def run_main_job(config: str | Path, overrides: Mapping[str, Any], out: Path) ->
         lines += [
             "## Dynamic response (periodic steady state)",
             "",
-            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; method {m['method']}"
-            + (f", scheme {m['scheme']}, step {m['step_s']:.4g} s." if "step_s" in m else "."),
+            f"Ring: {m['ring']}; mesh frequency {m['mesh_frequency_hz']:.3f} Hz; {describe_method(m)}.",
             "",
             "| mesh type | dynamic factor | load-sharing coefficient | static mesh force [kN] | max mesh force [kN] |",
             "|:---|---:|---:|---:|---:|",

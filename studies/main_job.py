@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from components.planetary import load
+from components.planetary.api import describe_method
 from components.planetary.commands import write_steady_state
 from components.planetary.mode_shapes import SHEET_MODES
 from components.planetary.results import save_figure

@@ -62,9 +62,8 @@ def test_simulate_out_writes_the_spectra_and_the_ring_deformation(tmp_path, caps
 def test_signal_lines_follow_the_equal_spacing_rule(capsys, tmp_path):
     """No errors: every line above 1e-8 of the largest is at an order that N = 5 divides; the mesh order 91 is absent
     (sequential phasing), its sidebands 90 and 95 present, 92 absent; each line's frequency is its order × f_c; the
-    sensor angle is read in degrees. --out writes the sensor's figures and lines. The time-domain steady state is
-    exact to rounding in its planet-to-planet symmetry, so the rule holds at 1e-8 (harmonic balance: below)."""
-    data = _signal(capsys, "--floor", "1e-8", "--sensor-angle-deg", "30", "--method", "time", "--out", str(tmp_path))
+    sensor angle is read in degrees. --out writes the sensor's figures and lines."""
+    data = _signal(capsys, "--floor", "1e-8", "--sensor-angle-deg", "30", "--out", str(tmp_path))
     orders = [round(line["order"]) for line in data["lines"]]
     assert orders and all(p % N == 0 for p in orders)
     assert {Z_R - 1, Z_R + 4} <= set(orders) and not {Z_R, Z_R + 1} & set(orders)
@@ -77,14 +76,22 @@ def test_signal_lines_follow_the_equal_spacing_rule(capsys, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sensor_signal.png", "sensor_spectrum.json", "sensor_spectrum.png"]
 
 
-def test_signal_by_harmonic_balance_keeps_the_rule_to_its_accuracy(capsys):
-    """The default steady state (harmonic balance, solved iteratively) breaks the planets' symmetry only at its
-    solver's accuracy: measured 5e-6 of the largest line (orders such as 3548 ≈ 39 × 91); above 2e-5 every line is
-    at an order N = 5 divides, with the sidebands 90 and 95 and without the mesh order 91."""
-    data = _signal(capsys, "--floor", "2e-5")
-    orders = {round(line["order"]) for line in data["lines"]}
-    assert data["sideband_pattern"]["off_rule_orders"] == [] and all(p % N == 0 for p in orders)
-    assert {Z_R - 1, Z_R + 4} <= orders and Z_R not in orders
+def test_signal_lines_agree_between_the_steady_state_methods(capsys):
+    """`--method time` (HHT, the time-domain periodic solve) gives the lines of the default harmonic balance: the same
+    orders above 1e-8 of the largest line, all of them multiples of N = 5 (both methods keep the planets' symmetry to
+    rounding: measured ≤ 2.3e-12 of the largest line off the rule by harmonic balance); the lines above 1e-3 of the
+    largest up to the fifth mesh harmonic agree within 1 % (HHT at its default 1024 steps per mesh period is ≈ 0.8 %
+    off in the dynamic part of the force, docs/numerics.md, and its error grows with the line's frequency: 1.3 % at
+    the 20th harmonic, 51 steps per cycle)."""
+    harmonic = _signal(capsys, "--floor", "1e-8")
+    time_domain = _signal(capsys, "--floor", "1e-8", "--method", "time")
+    lines = {round(line["order"]): line["amplitude_N"] for line in harmonic["lines"]}
+    reference = {round(line["order"]): line["amplitude_N"] for line in time_domain["lines"]}
+    assert set(reference) and all(p % N == 0 for p in reference) and time_domain["sideband_pattern"]["off_rule_orders"] == []
+    strong = [p for p, a in reference.items() if a > 1e-3 * max(reference.values()) and p <= 5 * Z_R]
+    assert len(strong) >= 8  # order 5 and the sidebands k·91 − 1, k·91 + 4 of the mesh harmonics
+    for order in strong:
+        assert lines[order] == pytest.approx(reference[order], rel=1e-2), order
 
 
 def test_signal_lines_of_a_pin_error(capsys, tmp_path):

@@ -251,8 +251,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     signal.add_argument("--floor", type=relative_floor, default=DEFAULT_FLOOR, metavar="F",
                         help=f"list the lines above F × the largest line other than the mean (default {DEFAULT_FLOOR:g})")
     signal.add_argument("--method", choices=["harmonic", "time"],
-                        help=f"steady-state method (default {DEFAULT_STEADY_STATE_METHOD}); harmonic balance resolves the "
-                             "lines to its solver's accuracy (≈ 1e-5 of the largest), the time domain to rounding")
+                        help=f"steady-state method: harmonic balance or the time-domain periodic solve (default "
+                             f"{DEFAULT_STEADY_STATE_METHOD})")
     signal.add_argument("--json", action="store_true", help="print one JSON object with the lines (frequency_hz, order, amplitude_N)")
     signal.add_argument("--out", metavar="DIR", help="write sensor_signal.png, sensor_spectrum.png and sensor_spectrum.json")
     signal.add_argument("--svg", action="store_true", help="write the figures as SVG too")

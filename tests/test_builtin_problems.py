@@ -1,4 +1,5 @@
-"""The built-in optimisation problems of studies/problems, on the 5-MW stage (rigid ring).
+"""The built-in optimisation problems of studies/problems, on the 5-MW stage (rigid ring; flexible design-box ring for
+``supports_and_thickness``).
 
 Fast: every built-in problem reads and builds on its model; cheap versions (fewer harmonics, starts and grid points)
 of the steady-state problems solve, and the optimum of ``softest_planet_pins`` is checked independently: the load
@@ -86,16 +87,22 @@ def test_softest_planet_pins_cheap():
 
 
 def test_supports_and_thickness_cheap():
-    """One start converges (recomputed KKT residuals ≤ 1e-6) inside the mass and stiffness budgets, on the softest
-    supports K_t = 9e10 N/m or inside the box (H = 128 as shipped: with H = 32 the coefficient carries ripples of a
-    few 1e-4 that keep IPOPT from converging in 200 iterations, measured). On the rigid ring the coefficient varies
-    by < 1e-4 over γ with ripples of 1e-5, so one start finds a local optimum: the full problem's 5 starts and grid
-    are checked in the slow test."""
-    run = run_problem(_cheap("supports_and_thickness", 1, None))
+    """On the flexible design-box ring, one start at H = 64 (dynamic factors within 2.8e-4 of the time-domain steady
+    state, docs/numerics.md) converges (recomputed KKT residuals ≤ 1e-6) to the box's thin, soft corner γ = 1.06,
+    K_t = 6e10, K_a = 2e10 N/m with both budgets inactive, and a 3-point-per-variable grid confirms it: a thinner rim
+    and softer supports share the load of a mispositioned planet better (Kahraman & Vijayakar 2001, "Effect of
+    internal gear flexibility on the quasi-static behavior of a planetary gear set", J. Mech. Des. 123, 408–415:
+    ring rim flexibility improves the load sharing under planet position errors)."""
+    run = run_problem(_cheap("supports_and_thickness", 1, 3, harmonics=64))
     result = run.result
     assert result.success and result.optimum.kkt.largest <= 1e-6, result.status
-    assert result.optimum.constraints["mass budget"][0] <= 3000.0 * (1 + 1e-6)
-    assert result.optimum.constraints["support stiffness budget"][0] <= 1.0 + 1e-6
+    values = result.optimum.values
+    assert values["ring.gamma"] == pytest.approx(1.06, rel=1e-6)
+    assert values["ring.support_transverse"] == pytest.approx(6e10, rel=1e-6)
+    assert values["ring.support_axial"] == pytest.approx(2e10, rel=1e-6)
+    assert result.optimum.constraints["mass budget"][0] < 3000.0
+    assert result.optimum.constraints["support stiffness budget"][0] < 1.0
+    assert result.checks["grid"].passed, result.checks["grid"].verdict
 
 
 def test_builtin_names_are_listed(capsys):
@@ -112,9 +119,8 @@ def test_builtin_names_are_listed(capsys):
 def test_builtin_problem_command(name, tmp_path, capsys):
     """``gearsym optimize --problem NAME --json --out DIR`` for each built-in problem: an optimum that the grid does not
     beat and that the time-domain steady state (or the fresh modal analysis) confirms. ``softest_planet_pins`` and
-    ``lightest_ring`` (medium supports) also reach one optimum from all 5 starts; ``supports_and_thickness`` on the
-    rigid ring has several local optima within 1e-4 of each other in the coefficient (its flat γ direction), so
-    there the starts need not agree."""
+    ``lightest_ring`` (medium supports) and ``supports_and_thickness`` (flexible design-box ring) also reach one
+    optimum from all 5 starts."""
     parser = argparse.ArgumentParser()
     register(parser.add_subparsers())
     args = parser.parse_args(["optimize", "--problem", name, "--json", "--out", str(tmp_path)])
@@ -122,8 +128,7 @@ def test_builtin_problem_command(name, tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["success"]
     assert data["checks"]["grid"]["passed"] and data["checks"]["reference"]["passed"]
-    if name != "supports_and_thickness":
-        assert status == 0 and data["passed"]
+    assert status == 0 and data["passed"]
     assert (tmp_path / "optimization.json").is_file() and (tmp_path / "convergence.png").is_file()
 
 

@@ -145,7 +145,7 @@ def test_overrides_rebuild_and_apply_to_a_spec_as_to_a_file(lin_parker):
 
 def test_bad_sources_options_and_methods_are_named(lin_parker, tmp_path):
     with pytest.raises(ConfigError, match=r"configuration 'five_mv': no such file and no built-in configuration; "
-                                          r"built-in: \['five_mw', 'lin_parker_1999'\]"):
+                                          r"built-in: \['five_mw', 'five_mw_paper_reading', 'lin_parker_1999'\]"):
         planetary.load("five_mv")
     with pytest.raises(ConfigError, match="configuration file not found"):
         planetary.load(tmp_path / "missing.toml")
@@ -171,7 +171,7 @@ def test_cli_fails_at_load_naming_a_misspelt_key(key, tmp_path):
 
 
 def test_builtin_configurations_ship_with_the_package():
-    assert planetary.builtin_configurations() == ["five_mw", "lin_parker_1999"]
+    assert planetary.builtin_configurations() == ["five_mw", "five_mw_paper_reading", "lin_parker_1999"]
     code = textwrap.dedent("""
         import components.planetary as planetary
         print(planetary.configuration_path("five_mw").is_file())

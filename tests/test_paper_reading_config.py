@@ -21,11 +21,17 @@ from studies.paper_variants import DEFAULT_CONFIG, DEPARTURES, PAPER_CONFIG, var
 
 
 def test_paper_reading_is_the_default_with_the_four_departures():
-    """five_mw_paper_reading's spec equals five_mw's with the study's build overrides and the printed torque (name aside)."""
+    """five_mw_paper_reading's spec equals five_mw's with the study's build overrides and the printed torque (name
+    aside) — but for the ring's reduction, which is numerics, not a reading of the paper: the default reduces its ring
+    over the design box at 800 Hz, the single-wave ring (cheap to rebuild per γ) is reduced at its point at 2000 Hz."""
     paper = variant("paper")
     expected, _ = read_spec(DEFAULT_CONFIG, {**paper.overrides(), "operating.carrier_torque": paper.values[
         "operating.carrier_torque"]})
     spec, _ = read_spec(PAPER_CONFIG)
+    assert (spec.ring.cutoff, spec.ring.design, spec.ring.basis_tolerance) == (2000.0, None, None)
+    assert expected.ring.design is not None
+    reduction = {"cutoff": spec.ring.cutoff, "design": None, "basis_tolerance": None}
+    expected = replace(expected, ring=replace(expected.ring, **reduction))
     assert replace(spec, stage=replace(spec.stage, name=expected.stage.name)) == expected
     assert spec.stage.name != expected.stage.name
 

@@ -64,6 +64,10 @@ from components.ring.modes import RIGID_RELATIVE_TOLERANCE
 from components.ring.sites import RingSite
 from gearsym import ModelError
 
+#: Static responses whose energy is below this fraction of the largest one are zero to rounding (a load the ring's
+#: waves do not carry) and are dropped before they are normalised.
+RESPONSE_FLOOR = 1e-20
+
 #: Vectors whose (M- or W-) norm² falls below this fraction of the largest are dependent and dropped.
 DEPENDENT_RELATIVE_TOLERANCE = 1e-10
 #: σ = (ω_c / NORM_SHIFT_RATIO)² in the norm W = K + σM: three orders below the cutoff, so W is the energy norm
@@ -265,6 +269,12 @@ class _Builder:
             squared += np.einsum("ij,ij->j", local, weight @ local)
             if vectors.shape[1]:
                 stack[rows] = local - vectors @ (vectors.T @ (weight @ local))
+        # A load with no part in the ring's waves and families (a single-wave ring loaded where its wave has a node)
+        # has a zero static response: it adds nothing to the span and is dropped (rounding-level ones with it).
+        carried = squared > RESPONSE_FLOOR * squared.max(initial=0.0)
+        if not carried.any():
+            return {}
+        stack, squared = stack[:, carried], squared[carried]
         stack /= np.sqrt(squared)
         out = {}
         for k in sorted(set(self.classes)):

@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from components.planetary.api import DEFAULT_CONFIGURATION, DEFAULT_STEADY_STATE_METHOD, RING_MODELS, describe_method, load
@@ -79,26 +80,25 @@ def positive_integer(text: str) -> int:
     return value
 
 
-def relative_floor(text: str) -> float:
-    """A floor 0 ≤ F < 1 from the command line (argparse type)."""
+def checked_number(text: str, accept: Callable[[float], bool], rule: str) -> float:
+    """``float(text)`` if ``accept`` takes it, else an argparse error stating ``rule``."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 <= value < 1:
-        raise argparse.ArgumentTypeError(f"{value}: the rule is 0 ≤ floor < 1 (a fraction of the largest line)")
+    if not accept(value):
+        raise argparse.ArgumentTypeError(f"{value}: the rule is {rule}")
     return value
+
+
+def relative_floor(text: str) -> float:
+    """A floor 0 ≤ F < 1 from the command line (argparse type)."""
+    return checked_number(text, lambda value: 0 <= value < 1, "0 ≤ floor < 1 (a fraction of the largest line)")
 
 
 def finite_angle(text: str) -> float:
     """A finite angle [°] from the command line (argparse type)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{value}: the rule is a finite angle in degrees")
-    return value
+    return checked_number(text, math.isfinite, "a finite angle in degrees")
 
 
 def _modes(args: argparse.Namespace) -> int:

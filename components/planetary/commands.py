@@ -15,8 +15,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from components.planetary.api import DEFAULT_CONFIGURATION, DEFAULT_STEADY_STATE_METHOD, RING_MODELS, describe_method, load

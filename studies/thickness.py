@@ -1,14 +1,13 @@
 """Seed Fig. 10: the maximum load-sharing coefficient against the ring's thickness ratio γ = R1/R0.
 
 For each support stiffness of seed Table 4 (low, medium, high; transverse/axial N/m) and each γ the 5-MW
-stage runs with ``ring.gamma``, ``ring.support_transverse`` and ``ring.support_axial`` set. With the rigid ring
-these are parameter values of ONE model (the rigid ring's mass, inertia and support springs are exact
-expressions of them), built and compiled once. The reduced flexible ring's basis (its modes below the cutoff
-plus the static corrections of the mesh loads) is exact only at the point where it is computed — a basis made
-at γ = 1.1 and K_t = 18e10 N/m is 15 % off in frequency at γ = 1.15 and 9 % off at K_t = 6e10 N/m — so each
-(γ, support) point of the flexible ring is its own configuration (:func:`thickness_task`), a model of its own
-(15–20 s to build), and the cases run in parallel over processes (:func:`evaluate_tasks`). The study's JSON
-summary reports ``models_built``.
+stage runs with ``ring.gamma``, ``ring.support_transverse`` and ``ring.support_axial`` set as parameter values of
+ONE model per ring type, built and compiled once (:func:`thickness_task`): the rigid ring's mass, inertia and
+support springs are exact expressions of them, and the reduced flexible ring's basis is built for the design box
+the 5-MW configuration declares ([ring.design]: γ 1.06–1.30, Table 4's low to high supports), with ΦᵀK(p)Φ and
+ΦᵀM(p)Φ symbolic in them (:mod:`components.ring.reduction`). The ring's lowest frequencies at each point are the
+reduced ring's at the point's values (:meth:`components.ring.reduction.ReducedRing.modes_at`). The points run in
+parallel over processes (:func:`evaluate_tasks`); the study's JSON summary reports ``models_built`` (2).
 
 The paper's claims (seed §4, Fig. 10; Conclusions 3): with medium and high support stiffness the
 load-sharing coefficient hardly changes with γ; with low support stiffness it falls rapidly as γ grows.
@@ -63,14 +62,15 @@ class LoadSharingTask:
     values: Mapping[str, float] = field(default_factory=dict)
 
 
-def _ring_frequencies(prepared: PlanetaryModel) -> dict[str, float | None]:
-    """The reduced ring's lowest Ritz frequency and its lowest with ≥ 2 circumferential waves [Hz] (None: rigid)."""
-    modes = [c.tags for c in prepared.stage.ring.coordinates if c.tags.get("correction") is False]
-    if not prepared.stage.flexible_ring or not modes:
+def ring_frequencies(prepared: PlanetaryModel, values: Mapping[str, float]) -> dict[str, float | None]:
+    """The reduced ring's lowest Ritz frequency and its lowest with ≥ 2 circumferential waves [Hz] at the parameter
+    ``values`` (None: a rigid ring, or no such mode below the ring's cutoff)."""
+    if not prepared.stage.flexible_ring:
         return {"ring_first_mode_hz": None, "ring_first_bending_mode_hz": None}
-    bending = [m["frequency_hz"] for m in modes if m["wave"] is not None and m["wave"] >= 2]
-    return {"ring_first_mode_hz": min(m["frequency_hz"] for m in modes),
-            "ring_first_bending_mode_hz": min(bending) if bending else None}
+    frequencies, waves = prepared.stage.ring.modes_at(values)
+    bending = frequencies[waves >= 2]
+    return {"ring_first_mode_hz": float(frequencies[0]) if frequencies.size else None,
+            "ring_first_bending_mode_hz": float(bending[0]) if bending.size else None}
 
 
 def evaluate_task(task: LoadSharingTask) -> dict[str, Any]:
@@ -82,7 +82,7 @@ def evaluate_task(task: LoadSharingTask) -> dict[str, Any]:
 
     Returns ``load_sharing`` and ``dynamic_factor`` per mesh type, ``load_sharing_coefficient`` (the larger of
     the two sides), the static and maximum mesh forces [N], the largest Floquet multiplier, the ring's lowest
-    frequencies, ``times_s`` (from the start of the record) and ``load_sharing_history`` per mesh type
+    frequencies at the task's values, ``times_s`` (from the start of the record) and ``load_sharing_history`` per mesh type
     (times × planets, L_i(t) = N F_i / Σ F_j), and ``model``: which model ran it (the case's model key), in which
     process, and whether that process loaded it from the model cache or built it (:func:`model_counts`).
     """
@@ -98,7 +98,7 @@ def evaluate_task(task: LoadSharingTask) -> dict[str, Any]:
         "floquet_multiplier_max": response.response.info.get("floquet_multiplier_max"),
         "coordinates": prepared.model.size,
         "mesh_frequency_hz": state.mesh_frequency_hz,
-        **_ring_frequencies(prepared),
+        **ring_frequencies(prepared, task.values),
         "times_s": response.times - response.times[0],
         "load_sharing_history": {kind: response.load_sharing_history(kind) for kind in MESH_TYPES},
         "model": {"key": case.model_key(), "process": os.getpid(),
@@ -146,11 +146,6 @@ def history_peak_to_peak(result: Mapping[str, Any], kind: str = "ring_planet") -
 
 
 # ------------------------------------------------------------------------------ the study
-#: Ring models whose (γ, support) points are parameter values of one model (module docstring); the others are
-#: built per point.
-RINGS_AS_VALUES = ("rigid",)
-
-
 def thickness_values(gamma: float, support: str) -> dict[str, float]:
     """The ring's thickness ratio ``gamma`` and the Table 4 ``support`` stiffnesses [N/m] by their keys (the names of
     the model's parameters and of the configuration's keys alike)."""
@@ -160,11 +155,9 @@ def thickness_values(gamma: float, support: str) -> dict[str, float]:
 
 def thickness_task(gamma: float, support: str, ring: str, run: tuple[int, int]) -> LoadSharingTask:
     """The 5-MW stage with the ring of thickness ratio ``gamma`` on the Table 4 ``support``: parameter values of the
-    ring's one model for a ring of :data:`RINGS_AS_VALUES`, else a configuration of its own."""
-    values = thickness_values(gamma, support)
-    if ring in RINGS_AS_VALUES:
-        return LoadSharingTask(StageCase(CONFIG, ring=ring, periods=run[0], steps_per_period=run[1]), values)
-    return LoadSharingTask(StageCase(CONFIG, values, ring=ring, periods=run[0], steps_per_period=run[1]))
+    ring type's one model (the flexible ring's valid over its configured design box, values outside it refused)."""
+    return LoadSharingTask(StageCase(CONFIG, ring=ring, periods=run[0], steps_per_period=run[1]),
+                           thickness_values(gamma, support))
 
 
 def thickness_sweep(gammas: Sequence[float], run: tuple[int, int], executor: Executor | None = None,
@@ -241,8 +234,8 @@ def _summary(rows: Sequence[Mapping[str, Any]], numbers: Mapping[str, Any], quic
     md = [
         "# Fig. 10: load-sharing coefficient against the ring's thickness ratio γ = R1/R0",
         "",
-        f"5-MW stage at the rated carrier torque (4.21 MN·m), reduced flexible ring (cutoff {DEFAULT_RING_CUTOFF:g} Hz) whose basis is computed "
-        f"at each (γ, support stiffness) point; periodic steady state over {rows[0]['periods']} mesh period(s) of "
+        f"5-MW stage at the rated carrier torque (4.21 MN·m), reduced flexible ring (cutoff {DEFAULT_RING_CUTOFF:g} Hz) whose basis is built "
+        f"once for the design box of γ and the support stiffnesses (each point a parameter value of one model per ring type); periodic steady state over {rows[0]['periods']} mesh period(s) of "
         f"{rows[0]['steps_per_period']} HHT steps"
         f"{' (quick resolution)' if quick else ''}. Coefficient = max over planets, time and both mesh sides of "
         f"N F_i / Σ F_j. γ from {g0} to {g1} (γ R0 must exceed the root radius 1.0792 m: γ ≥ 1.06). Wall time {seconds:.0f} s.",

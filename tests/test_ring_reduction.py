@@ -247,3 +247,24 @@ def test_ring_cutoff_below_the_first_mode_is_refused(rings):
         ReducedRing(full, cutoff=0.9 * first)
     with pytest.raises(ModelError, match="must be a finite number > 0"):
         ReducedRing(full, cutoff=-1.0)
+
+
+@pytest.mark.parametrize("point", [{"ring.gamma": 1.18, "ring.support_transverse": 7e10},
+                                   {"ring.gamma": 1.06, "ring.support_transverse": 25e10},
+                                   {"ring.gamma": 1.2, "ring.support_transverse": 6e10}], ids=("interior", "thin", "corner"))
+def test_ring_box_modes_at_values_are_those_of_a_ring_reduced_there(rings, point):
+    """The box ring's modes at parameter values (its reduced ΦᵀK(p)Φ, ΦᵀM(p)Φ evaluated there, no new basis): the
+    first ten frequencies within 1e-3 of a ring reduced at that very point (whose kept modes are the full ring's),
+    with the same circumferential wave each; they equal the box model's modal analysis at the values, move with γ
+    and the supports (the coordinates' tags hold the nominal point only), and a value outside the box is refused."""
+    full, lines, _, (reduced, model) = rings
+    frequencies, waves = reduced.modes_at(point)
+    there = ReducedRing(full, cutoff=CUTOFF, loads=lines, overrides=point)
+    tags = sorted((c.tags["frequency_hz"], c.tags["wave"]) for c in there.coordinates if not c.tags["correction"])
+    np.testing.assert_allclose(frequencies[:10], [f for f, _ in tags[:10]], rtol=1e-3)
+    assert list(waves[:10]) == [n for _, n in tags[:10]]
+    np.testing.assert_allclose(frequencies[:10], modal_analysis(model, point, count=10).frequencies_hz, rtol=1e-9)
+    nominal = min(c.tags["frequency_hz"] for c in reduced.coordinates if not c.tags["correction"])
+    assert abs(frequencies[0] / nominal - 1) > 0.02
+    with pytest.raises(ModelError, match=r"ring.gamma = 1.35 is outside \[1.05, 1.2\]"):
+        reduced.modes_at({**point, "ring.gamma": 1.35})

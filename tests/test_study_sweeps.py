@@ -3,7 +3,7 @@
 Each quick study runs once per module (module-scoped fixtures, a process pool over the machine's CPUs) and
 writes its CSV files; every test states one of the paper's claims and asserts it on those files — or, where
 our model does not reproduce the claim, asserts what our model does and says why (the studies' summaries
-say the same). Runtime: about 65 s (Fig. 10: 18 models) + 15 s (Fig. 11) + 16 s (Fig. 12) on 2 cores.
+say the same). Runtime: about 65 s (Fig. 10: 2 models) + 15 s (Fig. 11) + 16 s (Fig. 12) on 2 cores.
 """
 
 from __future__ import annotations
@@ -16,9 +16,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from components.planetary.api import configuration_path
+from components.planetary.config import load_stage
+from components.ring.spec import build_ring
+from studies.box_accuracy import POINT_RING, ring_overrides
 from studies.registry import STUDIES, study_runner
 from studies.sweep import SerialExecutor, StageCase
-from studies.thickness import FLAT_SPREAD, PAPER_SUPPORTS, LoadSharingTask, evaluate_tasks
+from studies.thickness import CONFIG, FLAT_SPREAD, PAPER_SUPPORTS, LoadSharingTask, evaluate_tasks, thickness_values
 
 #: The radial and axial pin offsets "leave the coefficient unchanged" in our model: below this change [-].
 UNCHANGED = 1e-9
@@ -66,26 +70,30 @@ def test_sweep_studies_are_registered() -> None:
 
 
 # ------------------------------------------------------------------------------------------ Fig. 10
-def test_fig10_each_thickness_and_support_has_its_own_reduced_ring(thickness: Path) -> None:
-    """Fig. 10 needs the ring's basis at every (γ, support): the reduced ring's lowest mode differs between cases.
-
-    (A basis computed at γ = 1.1 and medium supports is 15 % off in frequency at γ = 1.15 and 9 % off at the low
-    supports, so γ and the supports are configuration overrides per case, not parameter values of one model.)
-    """
-    rows = [r for r in read_csv(thickness / "thickness.csv") if r["ring"] == "flexible"]
-    frequencies = {(r["support"], r["gamma_R1_over_R0"]): float(r["ring_first_mode_Hz"]) for r in rows}
-    assert len(set(np.round(list(frequencies.values()), 3))) == len(frequencies) == 3 * 3
-    for support in PAPER_SUPPORTS:  # a thicker ring is heavier on the same springs: its support mode falls
-        by_gamma = sorted((float(g), f) for (s, g), f in frequencies.items() if s == support)
-        assert by_gamma[0][1] > by_gamma[-1][1]
-
-
-def test_fig10_rigid_ring_points_are_values_of_one_model(thickness: Path) -> None:
-    """The JSON summary's ``models_built``: one rigid-ring model for all (γ, support) points (parameter values), and a
-    flexible-ring model per point (its reduced basis is exact at its point only): 1 + 3 × 3 in the quick run."""
+def test_fig10_points_are_values_of_one_model_per_ring_type(thickness: Path) -> None:
+    """The JSON summary's ``models_built``: one model per ring type (2) for all (γ, support) points, the flexible ring's
+    reduced over the configured design box. Its lowest frequency at each point is that of a ring reduced at that very
+    point (checked, with its lowest n ≥ 2 bending mode, at the two extreme points of the study, within 1e-3: the box
+    basis' frequency error over the box, study box_accuracy), all nine differ, and on the same springs a thicker
+    (heavier) ring's support mode falls."""
     data = json.loads((thickness / "thickness.json").read_text())
-    assert data["models_built"] == 1 + len(PAPER_SUPPORTS) * 3
+    assert data["models_built"] == 2
     assert data["model_instances"]["built"] <= data["models_built"]
+    rows = {(r["support"], float(r["gamma_R1_over_R0"])): r for r in read_csv(thickness / "thickness.csv")
+            if r["ring"] == "flexible"}
+    for support, gamma in (("low", 1.06), ("high", 1.30)):
+        spec = load_stage(configuration_path(CONFIG), {**POINT_RING, **ring_overrides(thickness_values(gamma, support))})
+        reduced_there = build_ring(spec.ring, spec.material)
+        modes = sorted((c.tags["frequency_hz"], c.tags["wave"]) for c in reduced_there.coordinates
+                       if not c.tags["correction"])
+        row = rows[(support, gamma)]
+        assert float(row["ring_first_mode_Hz"]) == pytest.approx(modes[0][0], rel=1e-3)
+        assert float(row["ring_first_bending_mode_Hz"]) == pytest.approx(min(f for f, n in modes if n >= 2), rel=1e-3)
+    frequencies = {key: float(r["ring_first_mode_Hz"]) for key, r in rows.items()}
+    assert len(set(np.round(list(frequencies.values()), 3))) == len(frequencies) == 3 * 3
+    for support in PAPER_SUPPORTS:
+        by_gamma = sorted((g, f) for (s, g), f in frequencies.items() if s == support)
+        assert by_gamma[0][1] > by_gamma[-1][1]
 
 
 def test_fig10_medium_and_high_support_load_sharing_hardly_changes_with_thickness(thickness: Path) -> None:

@@ -56,6 +56,7 @@ import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import scipy.linalg
 
 from components.ring.design_box import DesignBox
 from components.ring.elastic import ElasticRing
@@ -197,6 +198,7 @@ class ReducedRing(ElasticRing):
         atoms = self.energy.atoms(symbols, keys)
         stiffness = self.energy.project(self.energy.stiffness, self.basis)
         mass = self.energy.project(self.energy.mass, self.basis)
+        self._projected = {"stiffness": stiffness, "mass": mass}
         q = [c.q for c in self.coordinates]
         v = [c.v for c in self.coordinates]
         self._potential = QuadraticForm(q, [(atoms[k], m) for k, m in stiffness.items()])
@@ -206,6 +208,36 @@ class ReducedRing(ElasticRing):
             alpha, beta = (ring.damping_parameters[r].symbol for r in ("mass_damping", "stiffness_damping"))
             parts = [(alpha * atoms[k], m) for k, m in mass.items()] + [(beta * atoms[k], m) for k, m in stiffness.items()]
             self._dissipation = QuadraticForm(v, parts)
+
+    # ------------------------------------------------------------------ modes at parameter values
+    def reduced_matrices(self, values: Mapping[str, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(ΦᵀK(p)Φ, ΦᵀM(p)Φ) at the parameter values ``values`` (full names; None: nominal; names that are not this
+        ring's are ignored; a basis parameter outside its valid range is refused), Σ_atoms a(p) ΦᵀAΦ."""
+        own = {p.name for p in self.ring_parameters.values()}
+        symbols = ring_symbols(self.inner_radius, self.values({k: v for k, v in (values or {}).items() if k in own}))
+        out = []
+        for kind in ("stiffness", "mass"):
+            projected = self._projected[kind]
+            atoms = self.energy.atoms(symbols, projected)
+            out.append(sum(float(atoms[key]) * matrix for key, matrix in projected.items()))
+        return out[0], out[1]
+
+    def modes_at(self, values: Mapping[str, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(frequencies [Hz] ascending, dominant circumferential wave of each) of the reduced ring's modes below its
+        cutoff at ``values``.
+
+        The Ritz frequencies of the reduced eigenproblem ΦᵀK(p)Φ x = ω² ΦᵀM(p)Φ x at the values (full names, as
+        :meth:`reduced_matrices`): with a design box these are the ring's frequencies anywhere in the box without a
+        new basis (the coordinates' ``frequency_hz`` tags hold the nominal point's only). A mode's wave is the n whose
+        mass Σ_family xᵀ Φ_bᵀ M_b Φ_b x carries the largest share of xᵀ ΦᵀMΦ x (the static corrections mix waves).
+        """
+        stiffness, mass = self.reduced_matrices(values)
+        eigenvalues, vectors = scipy.linalg.eigh(stiffness, mass, subset_by_value=(-np.inf, (2 * np.pi * self.cutoff) ** 2))
+        own = {p.name for p in self.ring_parameters.values()}
+        wave_mass = self._wave_mass({k: v for k, v in (values or {}).items() if k in own})
+        waves = np.array(sorted(wave_mass))
+        shares = np.array([np.sum(vectors * (wave_mass[n] @ vectors), axis=0) for n in waves])
+        return np.sqrt(np.clip(eigenvalues, 0.0, None)) / (2 * np.pi), waves[np.argmax(shares, axis=0)]
 
     # ------------------------------------------------------------------ mass by wave
     def _wave_mass(self, values: Mapping[str, float] | None) -> dict[int, np.ndarray]:

@@ -73,22 +73,25 @@ def test_sweep_studies_are_registered() -> None:
 def test_fig10_points_are_values_of_one_model_per_ring_type(thickness: Path) -> None:
     """The JSON summary's ``models_built``: one model per ring type (2) for all (γ, support) points, the flexible ring's
     reduced over the configured design box. Its lowest frequency at each point is that of a ring reduced at that very
-    point (checked, with its lowest n ≥ 2 bending mode, at the two extreme points of the study, within 1e-3: the box
-    basis' frequency error over the box, study box_accuracy), all nine differ, and on the same springs a thicker
-    (heavier) ring's support mode falls."""
+    point (checked, with its lowest n ≥ 2 bending mode, at the two extreme points of the study within 1e-3 — the box
+    basis' frequency error, study box_accuracy — and at the thin ring on high supports within 2e-3: its lowest mode,
+    825 Hz, lies above the ring's 800 Hz cutoff, where the basis is coarser (measured 1.5e-3; the point ring is
+    reduced at 1000 Hz there)), all nine differ, and on the same springs a thicker (heavier) ring's support mode falls."""
     data = json.loads((thickness / "thickness.json").read_text())
     assert data["models_built"] == 2
     assert data["model_instances"]["built"] <= data["models_built"]
     rows = {(r["support"], float(r["gamma_R1_over_R0"])): r for r in read_csv(thickness / "thickness.csv")
             if r["ring"] == "flexible"}
-    for support, gamma in (("low", 1.06), ("high", 1.30)):
-        spec = load_stage(configuration_path(CONFIG), {**POINT_RING, **ring_overrides(thickness_values(gamma, support))})
+    for support, gamma, cutoff, rel in (("low", 1.06, {}, 1e-3), ("high", 1.30, {}, 1e-3),
+                                        ("high", 1.06, {"ring.cutoff": 1000.0}, 2e-3)):
+        point = {**POINT_RING, **cutoff, **ring_overrides(thickness_values(gamma, support))}
+        spec = load_stage(configuration_path(CONFIG), point)
         reduced_there = build_ring(spec.ring, spec.material)
         modes = sorted((c.tags["frequency_hz"], c.tags["wave"]) for c in reduced_there.coordinates
                        if not c.tags["correction"])
         row = rows[(support, gamma)]
-        assert float(row["ring_first_mode_Hz"]) == pytest.approx(modes[0][0], rel=1e-3)
-        assert float(row["ring_first_bending_mode_Hz"]) == pytest.approx(min(f for f, n in modes if n >= 2), rel=1e-3)
+        assert float(row["ring_first_mode_Hz"]) == pytest.approx(modes[0][0], rel=rel)
+        assert float(row["ring_first_bending_mode_Hz"]) == pytest.approx(min(f for f, n in modes if n >= 2), rel=rel)
     frequencies = {key: float(r["ring_first_mode_Hz"]) for key, r in rows.items()}
     assert len(set(np.round(list(frequencies.values()), 3))) == len(frequencies) == 3 * 3
     for support in PAPER_SUPPORTS:

@@ -223,16 +223,19 @@ class ReducedRing(ElasticRing):
         return out[0], out[1]
 
     def modes_at(self, values: Mapping[str, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(frequencies [Hz] ascending, dominant circumferential wave of each) of the reduced ring's modes below its
-        cutoff at ``values``.
+        """(frequencies [Hz] ascending, dominant circumferential wave of each): the reduced ring's Ritz modes at
+        ``values``.
 
-        The Ritz frequencies of the reduced eigenproblem ΦᵀK(p)Φ x = ω² ΦᵀM(p)Φ x at the values (full names, as
-        :meth:`reduced_matrices`): with a design box these are the ring's frequencies anywhere in the box without a
-        new basis (the coordinates' ``frequency_hz`` tags hold the nominal point's only). A mode's wave is the n whose
-        mass Σ_family xᵀ Φ_bᵀ M_b Φ_b x carries the largest share of xᵀ ΦᵀMΦ x (the static corrections mix waves).
+        The eigenpairs of ΦᵀK(p)Φ x = ω² ΦᵀM(p)Φ x at the values (full names, as :meth:`reduced_matrices`): with a
+        design box these are the ring's modes anywhere in the box without a new basis (the coordinates'
+        ``frequency_hz`` tags hold the nominal point's only). Each Ritz frequency bounds a true one from above; it
+        is converged (to the basis tolerance, squared) for a mode the basis spans — one below the cutoff at a sample
+        point, which may lie above the cutoff here — and not for the highest, shaped by the static corrections.
+        A mode's wave is the n whose mass Σ_family xᵀ Φ_bᵀ M_b Φ_b x carries the largest share of xᵀ ΦᵀMΦ x (the
+        static corrections mix waves).
         """
         stiffness, mass = self.reduced_matrices(values)
-        eigenvalues, vectors = scipy.linalg.eigh(stiffness, mass, subset_by_value=(-np.inf, (2 * np.pi * self.cutoff) ** 2))
+        eigenvalues, vectors = scipy.linalg.eigh(stiffness, mass)
         own = {p.name for p in self.ring_parameters.values()}
         wave_mass = self._wave_mass({k: v for k, v in (values or {}).items() if k in own})
         waves = np.array(sorted(wave_mass))

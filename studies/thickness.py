@@ -64,12 +64,12 @@ class LoadSharingTask:
 
 def ring_frequencies(prepared: PlanetaryModel, values: Mapping[str, float]) -> dict[str, float | None]:
     """The reduced ring's lowest Ritz frequency and its lowest with ≥ 2 circumferential waves [Hz] at the parameter
-    ``values`` (None: a rigid ring, or no such mode below the ring's cutoff)."""
+    ``values`` (:meth:`components.ring.reduction.ReducedRing.modes_at`; None: a rigid ring, or no such mode)."""
     if not prepared.stage.flexible_ring:
         return {"ring_first_mode_hz": None, "ring_first_bending_mode_hz": None}
     frequencies, waves = prepared.stage.ring.modes_at(values)
     bending = frequencies[waves >= 2]
-    return {"ring_first_mode_hz": float(frequencies[0]) if frequencies.size else None,
+    return {"ring_first_mode_hz": float(frequencies[0]),
             "ring_first_bending_mode_hz": float(bending[0]) if bending.size else None}
 
 

@@ -3,7 +3,7 @@
 Each quick study runs once per module (module-scoped fixtures, a process pool over the machine's CPUs) and
 writes its CSV files; every test states one of the paper's claims and asserts it on those files — or, where
 our model does not reproduce the claim, asserts what our model does and says why (the studies' summaries
-say the same). Runtime: about 65 s (Fig. 10: 2 models) + 15 s (Fig. 11) + 16 s (Fig. 12) on 2 cores.
+say the same). Runtime: about 90 s (Fig. 10: 2 models) + 15 s (Fig. 11) + 16 s (Fig. 12) on 2 cores.
 """
 
 from __future__ import annotations

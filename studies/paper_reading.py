@@ -421,7 +421,8 @@ def convergence(resolution: Resolution) -> list[dict[str, Any]]:
         start = time.perf_counter()
         spec, _ = read_spec(DEFAULT_CONFIG, paper.overrides({"ring.axial_order": order, "ring.radial_order": order}),
                             ring="flexible")
-        model = load(spec if reduced else replace(spec, ring=replace(spec.ring, cutoff=None)))
+        unreduced = replace(spec.ring, cutoff=None, design=None, basis_tolerance=None)  # a box belongs to a reduction
+        model = load(spec if reduced else replace(spec, ring=unreduced))
         state = HarmonicRunner(model, resolution.harmonics).state(paper.values)
         stress = ring_stress(state).numbers()
         surface = distribution(state, resolution.quick)[2]["surface"]

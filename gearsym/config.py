@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,24 @@ def load_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(handle)
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{path}: malformed TOML: {error}") from None
+
+
+def packaged_tomls(package: str, folder: str) -> list[str]:
+    """Names (file stems) of the TOML files shipped in ``folder`` of ``package``."""
+    return sorted(p.name.removesuffix(".toml") for p in files(package).joinpath(folder).iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def toml_source(name_or_path: str | Path, package: str, folder: str) -> tuple[Path, bool]:
+    """Where a TOML input named on the command line or in code lives: ``(path, is_packaged)``.
+
+    A name with a ``.toml`` suffix or an existing path is that path (``is_packaged`` False); any other name is
+    the shipped file ``folder/<name>.toml`` of ``package``. The caller checks ``path.is_file()`` and words the error.
+    """
+    candidate = Path(name_or_path)
+    if candidate.suffix == ".toml" or candidate.exists():
+        return candidate, False
+    return Path(str(files(package).joinpath(folder, f"{name_or_path}.toml"))), True
 
 
 def apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:

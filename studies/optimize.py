@@ -29,7 +29,6 @@ import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
-from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +37,7 @@ from components.planetary.api import with_ring_model
 from components.planetary.config import load_stage
 from components.planetary.design_metrics import DESIGN_METRICS, DesignContext
 from gearsym import ConfigError, GearsymError
+from gearsym.config import packaged_tomls, toml_source
 from gearsym.optimization import OptimizationResult, optimize
 from gearsym.optimization_checks import verify
 from gearsym.optimization_plots import plot_contours, plot_convergence
@@ -52,21 +52,16 @@ MODEL_KEYS = ("config", "ring", "overrides", "values")
 
 def builtin_problems() -> list[str]:
     """Names of the shipped problems (file stems of ``studies/problems``)."""
-    folder = files("studies").joinpath("problems")
-    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+    return packaged_tomls("studies", "problems")
 
 
 def problem_path(name_or_path: str | Path) -> Path:
     """The file of a problem: a TOML path or a built-in name."""
-    candidate = Path(name_or_path)
-    if candidate.suffix == ".toml" or candidate.exists():
-        if not candidate.is_file():
-            raise ConfigError(f"--problem {candidate}: problem file not found")
-        return candidate
-    builtin = files("studies").joinpath("problems", f"{name_or_path}.toml")
-    if not builtin.is_file():
-        raise ConfigError(f"--problem {name_or_path}: no such file and no built-in problem; built-in: {builtin_problems()}")
-    return Path(str(builtin))
+    path, packaged = toml_source(name_or_path, "studies", "problems")
+    if not path.is_file():
+        raise ConfigError(f"--problem {name_or_path}: no such file and no built-in problem; built-in: {builtin_problems()}"
+                          if packaged else f"--problem {path}: problem file not found")
+    return path
 
 
 def _model_table(spec: ProblemSpec) -> dict[str, Any]:

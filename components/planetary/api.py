@@ -48,7 +48,6 @@ import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from importlib.resources import files
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -63,6 +62,7 @@ from components.planetary.steady_metrics import SteadyMetrics
 from components.planetary.steady_state import StageSteadyState, harmonic_method
 from gearsym import AnalysisError, ConfigError, Model, ModelError, modal_analysis
 from gearsym.model_cache import load_or_build
+from gearsym.config import packaged_tomls, toml_source
 from gearsym.parallel import single_threaded_blas
 from gearsym.periodic_steady_state import DEFAULT_HARMONICS
 from gearsym.simulation import Simulator
@@ -88,23 +88,17 @@ TIME_DOMAIN_OPTIONS = frozenset({"scheme", "steps_per_period", "alpha", "threads
 # ------------------------------------------------------------------------------ configurations
 def builtin_configurations() -> list[str]:
     """Names of the shipped configurations (file stems of ``components/planetary/configs``)."""
-    folder = files("components.planetary").joinpath("configs")
-    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+    return packaged_tomls("components.planetary", "configs")
 
 
 def configuration_path(name_or_path: str | Path | None = None) -> Path:
     """The file of a configuration: a path to a TOML file, a built-in name, or None for the default."""
     name = str(name_or_path or DEFAULT_CONFIGURATION)
-    candidate = Path(name)
-    if candidate.suffix == ".toml" or candidate.exists():
-        if not candidate.is_file():
-            raise ConfigError(f"{candidate}: configuration file not found")
-        return candidate
-    builtin = files("components.planetary").joinpath("configs", f"{name}.toml")
-    if not builtin.is_file():
+    path, packaged = toml_source(name, "components.planetary", "configs")
+    if not path.is_file():
         raise ConfigError(f"configuration {name!r}: no such file and no built-in configuration; "
-                          f"built-in: {builtin_configurations()}")
-    return Path(str(builtin))
+                          f"built-in: {builtin_configurations()}" if packaged else f"{path}: configuration file not found")
+    return path
 
 
 def with_ring_model(spec: StageSpec, ring: str | None) -> StageSpec:
